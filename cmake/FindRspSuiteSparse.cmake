@@ -1,0 +1,23 @@
+# Finds CHOLMOD and UMFPACK from Debian's libsuitesparse-dev (which ships no CMake config).
+# Defines the imported target RspSuiteSparse::SuiteSparse and RspSuiteSparse_FOUND.
+find_path(RSP_SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+find_library(RSP_CHOLMOD_LIBRARY cholmod)
+find_library(RSP_UMFPACK_LIBRARY umfpack)
+find_library(RSP_AMD_LIBRARY amd)
+find_library(RSP_COLAMD_LIBRARY colamd)
+find_library(RSP_SUITESPARSECONFIG_LIBRARY suitesparseconfig)
+
+include(FindPackageHandleStandardArgs)
+find_package_handle_standard_args(RspSuiteSparse DEFAULT_MSG
+  RSP_SUITESPARSE_INCLUDE_DIR RSP_CHOLMOD_LIBRARY RSP_UMFPACK_LIBRARY
+  RSP_AMD_LIBRARY RSP_COLAMD_LIBRARY RSP_SUITESPARSECONFIG_LIBRARY)
+
+if(RspSuiteSparse_FOUND AND NOT TARGET RspSuiteSparse::SuiteSparse)
+  add_library(RspSuiteSparse::SuiteSparse INTERFACE IMPORTED)
+  set_target_properties(RspSuiteSparse::SuiteSparse PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${RSP_SUITESPARSE_INCLUDE_DIR}"
+    INTERFACE_LINK_LIBRARIES "${RSP_CHOLMOD_LIBRARY};${RSP_UMFPACK_LIBRARY};${RSP_AMD_LIBRARY};${RSP_COLAMD_LIBRARY};${RSP_SUITESPARSECONFIG_LIBRARY}"
+    INTERFACE_COMPILE_DEFINITIONS "RSP_HAVE_SUITESPARSE=1")
+endif()
+mark_as_advanced(RSP_SUITESPARSE_INCLUDE_DIR RSP_CHOLMOD_LIBRARY RSP_UMFPACK_LIBRARY
+  RSP_AMD_LIBRARY RSP_COLAMD_LIBRARY RSP_SUITESPARSECONFIG_LIBRARY)

@@ -1,0 +1,7 @@
+# rsp_stages: one sub-folder per stage, each a set of free functions with an options struct.
+file(GLOB_RECURSE RSP_STAGES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(NOT RSP_STAGES_SOURCES)
+  return()
+endif()
+add_library(rsp_stages ${RSP_STAGES_SOURCES})
+target_link_libraries(rsp_stages PUBLIC rsp_core)

@@ -1,0 +1,82 @@
+// The sparse solver wrapper: SPD and general solves against known solutions, singular detection,
+// refactorization on a fixed pattern.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "core/error.h"
+#include "core/sparse_solver.h"
+
+using namespace rsp::core;
+
+namespace {
+
+// 1D Dirichlet Laplacian plus shift: SPD tridiagonal.
+SparseMatrix laplacian_1d(int n, double shift) {
+  std::vector<Eigen::Triplet<double>> t;
+  for (int i = 0; i < n; ++i) {
+    t.emplace_back(i, i, 2.0 + shift);
+    if (i > 0) t.emplace_back(i, i - 1, -1.0);
+    if (i + 1 < n) t.emplace_back(i, i + 1, -1.0);
+  }
+  SparseMatrix a(n, n);
+  a.setFromTriplets(t.begin(), t.end());
+  a.makeCompressed();
+  return a;
+}
+
+}  // namespace
+
+TEST(SparseSolver, SpdSolveAndRefactorize) {
+  const int n = 200;
+  SparseSolver solver(SolverKind::spd);
+  SparseMatrix a = laplacian_1d(n, 0.0);
+  solver.analyze(a);
+  for (double shift : {0.0, 0.5, 3.0}) {
+    a = laplacian_1d(n, shift);
+    solver.factorize(a);
+    Eigen::VectorXd x_true = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+    Eigen::VectorXd x = solver.solve(Eigen::VectorXd(a * x_true));
+    EXPECT_LT((x - x_true).norm() / x_true.norm(), 1e-10) << "shift " << shift;
+  }
+}
+
+TEST(SparseSolver, GeneralSolvesIndefiniteKkt) {
+  // [[L, B^T], [B, 0]] with one constraint row: symmetric indefinite.
+  const int n = 50;
+  SparseMatrix l = laplacian_1d(n, 0.1);
+  std::vector<Eigen::Triplet<double>> t;
+  for (int k = 0; k < l.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(l, k); it; ++it) t.emplace_back(it.row(), it.col(), it.value());
+  for (int i = 0; i < n; ++i) {
+    t.emplace_back(n, i, 1.0);
+    t.emplace_back(i, n, 1.0);
+  }
+  SparseMatrix kkt(n + 1, n + 1);
+  kkt.setFromTriplets(t.begin(), t.end());
+  kkt.makeCompressed();
+  SparseSolver solver(SolverKind::general);
+  solver.compute(kkt);
+  Eigen::VectorXd x_true = Eigen::VectorXd::Random(n + 1);
+  Eigen::VectorXd x = solver.solve(Eigen::VectorXd(kkt * x_true));
+  EXPECT_LT((x - x_true).norm() / x_true.norm(), 1e-10);
+  EXPECT_EQ(solver.backend_name(), have_suitesparse() ? "umfpack" : "eigen_sparse_lu");
+}
+
+TEST(SparseSolver, SingularMatrixIsAStageError) {
+  SparseMatrix a(3, 3);
+  a.insert(0, 0) = 1.0;
+  a.insert(1, 1) = 1.0;  // row/column 2 empty: singular
+  a.makeCompressed();
+  for (SolverKind kind : {SolverKind::spd, SolverKind::general}) {
+    SparseSolver solver(kind);
+    solver.analyze(a);
+    try {
+      solver.factorize(a);
+      FAIL() << "expected a singular-matrix error";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::stage_failed);
+      EXPECT_NE(std::string(e.what()).find("singular"), std::string::npos);
+    }
+  }
+}
