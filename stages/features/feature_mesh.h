@@ -15,6 +15,8 @@ struct FeatureMesh {
   std::vector<int> edge_curve;           // #E: feature curve id, -1 for free edges
   std::vector<int> feature_corners;      // vertex ids: curve end points, valence != 2, sharp turns
   int num_curves = 0;
+  int num_input_vertices = 0;            // vertices [0, num_input_vertices) are the input's, at
+                                         // unchanged positions; later ones were added by splits
 };
 
 }  // namespace rsp::stages

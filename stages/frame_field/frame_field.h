@@ -19,7 +19,7 @@ struct FrameField {
   std::vector<char> face_fixed;          // #F: theta fixed there (face next to a constrained edge)
   std::vector<int> boundary_cones;       // boundary vertices with index != 0 (e.g. +1/4 at a convex
                                          //     90 degree corner of a boundary-aligned field), ascending
-  int seed_face = 0;                     // root of the BFS labelling (phi_seed = wrap(xi_seed))
+  int seed_face = 0;                     // root of the BFS labelling (phi_seed = representative in (-pi/4, pi/4])
 };
 
 }  // namespace rsp::stages

@@ -1,0 +1,99 @@
+#include "stages/features/feature_refine.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <unordered_map>
+
+#include "core/error.h"
+
+namespace rsp::stages {
+namespace {
+
+using Pair = std::pair<int, int>;
+Pair undirected(int a, int b) { return a < b ? Pair(a, b) : Pair(b, a); }
+std::uint64_t key(int a, int b) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
+         static_cast<std::uint32_t>(b);
+}
+
+}  // namespace
+
+RefineResult refine_for_constraints(const core::Mesh& mesh, const std::vector<Pair>& constrained) {
+  RefineResult out;
+  auto is_constrained = [&](int a, int b) {
+    return std::binary_search(constrained.begin(), constrained.end(), undirected(a, b));
+  };
+  std::vector<std::array<int, 3>> tris(mesh.num_faces());
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    tris[f] = {mesh.triangles(f, 0), mesh.triangles(f, 1), mesh.triangles(f, 2)};
+  std::vector<core::Vec3> pos(mesh.num_vertices());
+  for (int v = 0; v < mesh.num_vertices(); ++v) pos[v] = mesh.vertices.row(v).transpose();
+
+  // Pass 1: barycentre splits.
+  const int nf0 = static_cast<int>(tris.size());
+  for (int f = 0; f < nf0; ++f) {
+    const auto t = tris[f];
+    int count = 0;
+    for (int c = 0; c < 3; ++c) count += is_constrained(t[c], t[(c + 1) % 3]);
+    if (count < 2) continue;
+    const int m = static_cast<int>(pos.size());
+    pos.push_back((pos[t[0]] + pos[t[1]] + pos[t[2]]) / 3.0);
+    tris[f] = {t[0], t[1], m};
+    tris.push_back({t[1], t[2], m});
+    tris.push_back({t[2], t[0], m});
+    ++out.barycentre_splits;
+  }
+
+  // Pass 2: midpoint splits of free edges joining two constraint vertices.
+  std::vector<char> on_curve(pos.size(), 0);
+  for (const Pair& p : constrained) on_curve[p.first] = on_curve[p.second] = 1;
+  std::unordered_map<std::uint64_t, int> face_of;  // directed halfedge (a, b) -> face
+  face_of.reserve(tris.size() * 4);
+  std::vector<Pair> to_split;
+  for (int f = 0; f < static_cast<int>(tris.size()); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = tris[f][c], b = tris[f][(c + 1) % 3];
+      face_of[key(a, b)] = f;
+      if (on_curve[a] && on_curve[b] && !is_constrained(a, b)) to_split.push_back(undirected(a, b));
+    }
+  std::sort(to_split.begin(), to_split.end());
+  to_split.erase(std::unique(to_split.begin(), to_split.end()), to_split.end());
+
+  // Replaces directed edge (a, b) of face f = (a, b, k) by (a, m, k) and adds (m, b, k).
+  auto split_side = [&](int a, int b, int m) {
+    auto it = face_of.find(key(a, b));
+    if (it == face_of.end()) return;
+    const int f = it->second;
+    face_of.erase(it);
+    int c = 0;
+    while (!(tris[f][c] == a && tris[f][(c + 1) % 3] == b)) ++c;
+    const int k = tris[f][(c + 2) % 3];
+    const int g = static_cast<int>(tris.size());
+    tris[f] = {a, m, k};
+    tris.push_back({m, b, k});
+    face_of[key(a, m)] = f;
+    face_of[key(m, k)] = f;
+    face_of[key(k, m)] = g;
+    face_of[key(m, b)] = g;
+    face_of[key(b, k)] = g;
+  };
+  for (const Pair& e : to_split) {
+    const int a = e.first, b = e.second;
+    RSP_ASSERT(face_of.count(key(a, b)) || face_of.count(key(b, a)), "edge to split vanished");
+    const int m = static_cast<int>(pos.size());
+    pos.push_back(0.5 * (pos[a] + pos[b]));
+    split_side(a, b, m);
+    split_side(b, a, m);
+    ++out.midpoint_splits;
+  }
+
+  out.mesh.vertices.resize(static_cast<int>(pos.size()), 3);
+  for (int v = 0; v < static_cast<int>(pos.size()); ++v) out.mesh.vertices.row(v) = pos[v].transpose();
+  out.mesh.triangles.resize(static_cast<int>(tris.size()), 3);
+  for (int f = 0; f < static_cast<int>(tris.size()); ++f)
+    for (int c = 0; c < 3; ++c) out.mesh.triangles(f, c) = tris[f][c];
+  return out;
+}
+
+}  // namespace rsp::stages

@@ -1,0 +1,25 @@
+// Refinement for alignment constraints (RSP_MATH 3.3, pitfall 9; authors' preprocessing):
+// 1. every triangle with two or three constrained edges is split at its barycentre (1 -> 3);
+// 2. every free edge whose endpoints both lie on constrained edges is split at its midpoint
+//    (its two triangles 1 -> 2 each).
+// Constrained edges are never split, so they keep their (original) vertex pairs; new vertices are
+// appended after the existing ones, existing positions are unchanged.
+#pragma once
+#include <utility>
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace rsp::stages {
+
+struct RefineResult {
+  core::Mesh mesh;
+  int barycentre_splits = 0;
+  int midpoint_splits = 0;
+};
+
+// constrained: undirected vertex pairs (min, max), sorted ascending, all edges of `mesh`.
+RefineResult refine_for_constraints(const core::Mesh& mesh,
+                                    const std::vector<std::pair<int, int>>& constrained);
+
+}  // namespace rsp::stages

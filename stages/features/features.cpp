@@ -1,0 +1,177 @@
+#include "stages/features/features.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+#include "core/error.h"
+#include "core/halfedge.h"
+#include "core/log.h"
+#include "stages/features/feature_refine.h"
+
+namespace rsp::stages {
+namespace {
+
+using Pair = std::pair<int, int>;
+Pair undirected(int a, int b) { return a < b ? Pair(a, b) : Pair(b, a); }
+
+core::Vec3 face_normal(const core::Mesh& m, int f) {
+  const core::Vec3 a = m.vertices.row(m.triangles(f, 0)).transpose();
+  const core::Vec3 b = m.vertices.row(m.triangles(f, 1)).transpose();
+  const core::Vec3 c = m.vertices.row(m.triangles(f, 2)).transpose();
+  const core::Vec3 n = (b - a).cross(c - a);
+  const double len = n.norm();
+  return len > 0 ? core::Vec3(n / len) : core::Vec3::Zero();
+}
+
+// Flags of a mesh's edges (ids of its HalfedgeMesh) from a sorted list of constrained pairs.
+std::vector<char> flags_from_pairs(const core::HalfedgeMesh& topo, const std::vector<Pair>& pairs) {
+  std::vector<char> flags(topo.num_edges(), 0);
+  for (int e = 0; e < topo.num_edges(); ++e) {
+    const int h = topo.edge_h0(e);
+    flags[e] = std::binary_search(pairs.begin(), pairs.end(), undirected(topo.from(h), topo.to(h)));
+  }
+  return flags;
+}
+
+}  // namespace
+
+FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& options,
+                            FeaturesReport* report) {
+  using core::Error;
+  using core::ErrorCode;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!(options.sharp_angle_deg >= 0.0))
+    throw Error(ErrorCode::bad_config, "features.sharp_angle_deg must be >= 0");
+  if (!(options.min_curve_length >= 0.0))
+    throw Error(ErrorCode::bad_config, "features.min_curve_length must be >= 0");
+  if (!(options.corner_turn_angle_deg >= 0.0))
+    throw Error(ErrorCode::bad_config, "features.corner_turn_angle_deg must be >= 0");
+  FeaturesReport rep;
+  rep.num_input_vertices = mesh.num_vertices();
+  rep.num_input_faces = mesh.num_faces();
+
+  const core::HalfedgeMesh topo(mesh.triangles, mesh.num_vertices());
+  const int ne = topo.num_edges();
+  std::vector<Pair> edge_pairs(ne);
+  for (int e = 0; e < ne; ++e) {
+    const int h = topo.edge_h0(e);
+    edge_pairs[e] = undirected(topo.from(h), topo.to(h));
+  }
+
+  // Constrained edges: boundary, sharp by dihedral angle, user-given.
+  FeatureMesh fm;
+  fm.mesh = mesh;
+  fm.edge_constrained.assign(ne, 0);
+  std::vector<char> sharp(ne, 0);
+  const double sharp_limit = options.sharp_angle_deg * M_PI / 180.0;
+  for (int e = 0; e < ne; ++e) {
+    const int h0 = topo.edge_h0(e), h1 = topo.edge_h1(e);
+    if (h1 < 0) {
+      fm.edge_constrained[e] = 1;
+      ++rep.num_boundary_edges;
+      continue;
+    }
+    const core::Vec3 n0 = face_normal(mesh, h0 / 3), n1 = face_normal(mesh, h1 / 3);
+    const double dihedral = std::atan2(n0.cross(n1).norm(), n0.dot(n1));
+    if (dihedral > sharp_limit) {
+      sharp[e] = 1;
+      fm.edge_constrained[e] = 1;
+      ++rep.num_sharp_edges;
+    }
+  }
+  std::vector<std::array<int, 2>> user = options.user_feature_edges;
+  if (!options.feature_edges_file.empty()) {
+    const auto from_file = read_feature_edge_file(options.feature_edges_file);
+    user.insert(user.end(), from_file.begin(), from_file.end());
+  }
+  if (!user.empty()) {
+    std::vector<std::pair<Pair, int>> sorted(ne);
+    for (int e = 0; e < ne; ++e) sorted[e] = {edge_pairs[e], e};
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<char> is_user(ne, 0);
+    for (const auto& uv : user) {
+      const Pair p = undirected(uv[0], uv[1]);
+      auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(p, -1));
+      if (it == sorted.end() || it->first != p) {
+        std::ostringstream os;
+        os << "user feature edge (" << uv[0] << ", " << uv[1] << ") is not an edge of the mesh";
+        throw Error(ErrorCode::bad_input_data, os.str());
+      }
+      is_user[it->second] = 1;
+    }
+    for (int e = 0; e < ne; ++e) {
+      rep.num_user_edges += is_user[e];
+      fm.edge_constrained[e] |= is_user[e];
+    }
+  }
+  compute_feature_curves(fm, options.corner_turn_angle_deg);
+
+  // Drop short non-boundary curves (lengths relative to the bounding-box diagonal).
+  if (options.min_curve_length > 0.0 && mesh.num_vertices() > 0) {
+    const double diag = (mesh.vertices.colwise().maxCoeff() - mesh.vertices.colwise().minCoeff()).norm();
+    std::vector<double> length(fm.num_curves, 0.0);
+    std::vector<char> has_boundary(fm.num_curves, 0), has_user(fm.num_curves, 0);
+    for (int e = 0; e < ne; ++e) {
+      const int c = fm.edge_curve[e];
+      if (c < 0) continue;
+      length[c] += (mesh.vertices.row(edge_pairs[e].first) - mesh.vertices.row(edge_pairs[e].second)).norm();
+      has_boundary[c] |= topo.is_boundary_edge(e);
+      has_user[c] |= (fm.edge_constrained[e] && !sharp[e] && !topo.is_boundary_edge(e));
+    }
+    std::vector<char> drop(fm.num_curves, 0);
+    for (int c = 0; c < fm.num_curves; ++c) {
+      drop[c] = !has_boundary[c] && !has_user[c] && length[c] < options.min_curve_length * diag;
+      rep.num_dropped_curves += drop[c];
+    }
+    for (int e = 0; e < ne; ++e)
+      if (fm.edge_curve[e] >= 0 && drop[fm.edge_curve[e]]) {
+        fm.edge_constrained[e] = 0;
+        ++rep.num_dropped_edges;
+      }
+    if (rep.num_dropped_edges > 0) compute_feature_curves(fm, options.corner_turn_angle_deg);
+  }
+
+  std::vector<Pair> constrained;
+  for (int e = 0; e < ne; ++e)
+    if (fm.edge_constrained[e]) constrained.push_back(edge_pairs[e]);
+  std::sort(constrained.begin(), constrained.end());
+
+  if (options.refine) {
+    RefineResult refined = refine_for_constraints(mesh, constrained);
+    rep.num_barycentre_splits = refined.barycentre_splits;
+    rep.num_midpoint_splits = refined.midpoint_splits;
+    if (refined.barycentre_splits + refined.midpoint_splits > 0) {
+      fm.mesh = std::move(refined.mesh);
+      const core::HalfedgeMesh rtopo(fm.mesh.triangles, fm.mesh.num_vertices());
+      fm.edge_constrained = flags_from_pairs(rtopo, constrained);
+      compute_feature_curves(fm, options.corner_turn_angle_deg);
+    }
+  }
+  {
+    const core::HalfedgeMesh ftopo(fm.mesh.triangles, fm.mesh.num_vertices());
+    fm.edge_boundary.assign(ftopo.num_edges(), 0);
+    for (int e = 0; e < ftopo.num_edges(); ++e) fm.edge_boundary[e] = ftopo.is_boundary_edge(e);
+  }
+  fm.num_input_vertices = mesh.num_vertices();
+
+  rep.num_constrained_edges = static_cast<int>(std::count(fm.edge_constrained.begin(), fm.edge_constrained.end(), 1));
+  rep.num_curves = fm.num_curves;
+  rep.num_feature_corners = static_cast<int>(fm.feature_corners.size());
+  rep.num_output_vertices = fm.mesh.num_vertices();
+  rep.num_output_faces = fm.mesh.num_faces();
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::ostringstream os;
+  os << "features: " << rep.num_sharp_edges << " sharp + " << rep.num_boundary_edges << " boundary + "
+     << rep.num_user_edges << " user edges, " << rep.num_curves << " curves ("
+     << rep.num_dropped_curves << " dropped), " << rep.num_feature_corners << " corners, "
+     << rep.num_barycentre_splits << " barycentre + " << rep.num_midpoint_splits
+     << " midpoint splits, " << rep.num_output_faces << " faces (" << rep.seconds << " s)";
+  core::log_info(os.str());
+  if (report) *report = rep;
+  return fm;
+}
+
+}  // namespace rsp::stages

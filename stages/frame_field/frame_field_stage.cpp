@@ -1,0 +1,120 @@
+#include "stages/frame_field/frame_field_stage.h"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "stages/frame_field/cross_field.h"
+#include "stages/frame_field/reference_frame.h"
+
+namespace rsp::stages {
+
+const char* frame_field_mode_name(FrameFieldMode mode) {
+  switch (mode) {
+    case FrameFieldMode::smooth: return "smooth";
+    case FrameFieldMode::curvature: return "curvature";
+    case FrameFieldMode::prescribed_cones: return "prescribed_cones";
+  }
+  return "unknown";
+}
+
+FrameField compute_frame_field(const FeatureMesh& fm, const FrameFieldOptions& options,
+                               FrameFieldReport* report) {
+  using core::Error;
+  using core::ErrorCode;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (options.mode != FrameFieldMode::smooth)
+    throw Error(ErrorCode::bad_config, std::string("frame_field.mode '") + frame_field_mode_name(options.mode) +
+                                           "' is not implemented yet (use 'smooth')");
+  const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
+  const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
+  if (!fm.edge_constrained.empty() && static_cast<int>(fm.edge_constrained.size()) != topo.num_edges()) {
+    std::ostringstream os;
+    os << "frame_field: feature mesh has " << fm.edge_constrained.size() << " edge flags for "
+       << topo.num_edges() << " edges";
+    throw Error(ErrorCode::bad_input_data, os.str());
+  }
+  const std::vector<char> none;
+  const std::vector<char>& constrained = options.align_to_features ? fm.edge_constrained : none;
+
+  CrossFieldOptions co;
+  co.max_power_iterations = options.max_power_iterations;
+  co.power_tolerance = options.power_tolerance;
+  co.smoothing_steps = options.smoothing_steps;
+  co.smoothing_time = options.smoothing_time;
+  CrossFieldReport crep;
+  const std::vector<double> xi = smoothest_cross_field(topo, geom, constrained, co, &crep);
+  FrameField ff = build_reference_frame(topo, geom, xi, constrained, options.seed_face);
+
+  FrameFieldReport rep;
+  rep.mode = frame_field_mode_name(options.mode);
+  rep.num_fixed_faces = crep.num_fixed_faces;
+  rep.num_conflicting_faces = crep.num_conflicting_faces;
+  rep.power_iterations = crep.power_iterations;
+  rep.energy = crep.energy;
+  rep.solver_backend = crep.solver_backend;
+  rep.max_alignment_error = max_alignment_error(topo, geom, constrained, ff.face_angle);
+  for (int k : ff.edge_jump) rep.num_jumps += k != 0;
+  rep.num_cones = static_cast<int>(ff.cones.size());
+  rep.num_boundary_cones = static_cast<int>(ff.boundary_cones.size());
+  for (char c : ff.vertex_odd_cone) rep.num_odd_cones += c;
+  for (double i : ff.vertex_index) rep.index_sum += i;
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (rep.num_conflicting_faces > 0)
+    core::log_warn("frame_field: " + std::to_string(rep.num_conflicting_faces) +
+                   " faces have two or more constrained edges (run features with refine = true)");
+  std::ostringstream os;
+  os << "frame_field: " << rep.mode << ", " << rep.num_fixed_faces << " fixed faces, "
+     << rep.num_cones << " cones (" << rep.num_odd_cones << " odd), " << rep.num_jumps
+     << " jump edges, index sum " << rep.index_sum << ", energy " << rep.energy << ", "
+     << rep.power_iterations << " power its, " << rep.solver_backend << " (" << rep.seconds << " s)";
+  core::log_info(os.str());
+  if (report) *report = rep;
+  return ff;
+}
+
+void write_frame_field_obj(const std::string& path, const core::Mesh& mesh, const FrameField& ff,
+                           double scale) {
+  const core::HalfedgeMesh topo(mesh.triangles, mesh.num_vertices());
+  const core::Geometry geom = core::compute_geometry(mesh, topo);
+  double mean_edge = 0.0;
+  for (double l : geom.halfedge_length) mean_edge += l;
+  mean_edge /= std::max<size_t>(1, geom.halfedge_length.size());
+  const double half = 0.5 * scale * mean_edge;
+  std::ofstream out(path);
+  if (!out) throw core::Error(core::ErrorCode::io, "cannot write '" + path + "'");
+  out << std::setprecision(12);
+  out << "# rsp-remesh frame field: " << topo.num_faces() << " faces, " << ff.cones.size() << " cones\n";
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    out << "v " << mesh.vertices(v, 0) << ' ' << mesh.vertices(v, 1) << ' ' << mesh.vertices(v, 2) << '\n';
+  const int nv = mesh.num_vertices();
+  for (int f = 0; f < topo.num_faces(); ++f) {
+    const core::Vec3 c = (mesh.vertices.row(mesh.triangles(f, 0)) + mesh.vertices.row(mesh.triangles(f, 1)) +
+                          mesh.vertices.row(mesh.triangles(f, 2))).transpose() / 3.0;
+    for (int k = 0; k < 2; ++k) {
+      const core::Vec3 d = geom.vector_in_face(f, ff.face_angle[f] + k * M_PI / 2) * half;
+      for (const core::Vec3& p : {core::Vec3(c - d), core::Vec3(c + d)})
+        out << "v " << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
+    }
+  }
+  out << "g cross\n";
+  for (int f = 0; f < topo.num_faces(); ++f)
+    for (int k = 0; k < 2; ++k) {
+      const int a = nv + 4 * f + 2 * k + 1;
+      out << "l " << a << ' ' << a + 1 << '\n';
+    }
+  std::map<int, std::vector<int>> by_index;
+  for (int v : ff.cones) by_index[static_cast<int>(std::lround(4.0 * ff.vertex_index[v]))].push_back(v);
+  for (const auto& group : by_index) {
+    out << "g cone_" << group.first << '\n';
+    for (int v : group.second) out << "p " << v + 1 << '\n';
+  }
+  if (!out) throw core::Error(core::ErrorCode::io, "error while writing '" + path + "'");
+}
+
+}  // namespace rsp::stages
