@@ -1,0 +1,50 @@
+#include "pipeline/report.h"
+
+#include <filesystem>
+
+#include "core/log.h"
+
+namespace rsp::pipeline {
+namespace fs = std::filesystem;
+
+std::string report_path_for(const std::string& output) {
+  fs::path p(output);
+  return (p.parent_path() / (p.stem().string() + ".report.json")).string();
+}
+
+Json success_report(const Config& config, const RunResult& result) {
+  Json stages = Json::array();
+  for (const auto& r : result.stages) {
+    Json s = {{"stage", r.stage}, {"key", r.key}, {"cached", r.cached}, {"seconds", r.seconds},
+              {"summary", r.summary}};
+    if (!r.note.empty()) s["note"] = r.note;
+    stages.push_back(s);
+  }
+  Json j = {{"status", "ok"}, {"last_stage", result.last_stage}, {"stages", stages},
+            {"config", config.to_json()}};
+  if (result.output_written) j["output"] = result.output_path;
+  return j;
+}
+
+Json failure_report(const std::string& stage, core::ErrorCode code, const std::string& message) {
+  return {{"status", "failed"},
+          {"stage", stage},
+          {"error", core::error_code_name(code)},
+          {"exit_code", core::exit_status(code)},
+          {"message", message}};
+}
+
+bool write_report(const std::string& path, const Json& report) {
+  try {
+    std::error_code ec;
+    fs::path parent = fs::path(path).parent_path();
+    if (!parent.empty()) fs::create_directories(parent, ec);
+    write_text_file_atomic(path, report.dump(2) + "\n");
+    return true;
+  } catch (const std::exception& e) {
+    core::log_debug(std::string("could not write report ") + path + ": " + e.what());
+    return false;
+  }
+}
+
+}  // namespace rsp::pipeline

@@ -1,0 +1,63 @@
+// Runs the registered stages in order with the artifact cache (design/ARCHITECTURE.md "What flows
+// through the pipeline"). A stage's cache key hashes its name, version, artifact format, canonical
+// options, external inputs (e.g. the input file's SHA-256) and the keys of its input artifacts, so
+// changing one stage's options re-runs that stage and the stages after it only.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "pipeline/config.h"
+#include "pipeline/registry.h"
+
+namespace rsp::pipeline {
+
+struct RunOptions {
+  std::vector<std::string> force;  // stages recomputed even when cached; "all" forces every stage
+  std::string until;               // last stage to run (empty: the whole pipeline)
+};
+
+struct StageRecord {
+  std::string stage;
+  std::string key;          // cache key (64 hex characters)
+  bool cached = false;      // true: valid entry found, nothing computed
+  double seconds = 0.0;     // compute time, or cache check time when cached
+  std::string cache_dir;    // entry directory; empty when the cache is disabled or unwritable
+  std::string note;         // e.g. "corrupt cache entry (file mesh.bin does not match its SHA-256); recomputed"
+  Json summary;             // facts reported by the stage (counts, area, warnings)
+};
+
+struct RunResult {
+  std::vector<StageRecord> stages;
+  std::string last_stage;
+  bool output_written = false;
+  std::string output_path;
+};
+
+// A stage failed; code() is the stage's error code (bad_input_data, missing_input, stage_failed ...).
+class StageError : public core::Error {
+ public:
+  StageError(std::string stage, core::ErrorCode code, const std::string& message)
+      : core::Error(code, message), stage_(std::move(stage)) {}
+  const std::string& stage() const { return stage_; }
+
+ private:
+  std::string stage_;
+};
+
+// Cache key of one stage (exposed for tests and tools).
+std::string stage_cache_key(const StageDef& stage, const ArtifactCodec& codec, const Json& options,
+                            const Json& external, const Json& input_keys);
+
+// Throws Error(usage) if --until / --force name an unknown stage (with a suggestion).
+void validate_run_options(const StageRegistry& registry, const RunOptions& options);
+
+// Runs the pipeline up to options.until; writes config.output when the last stage of the pipeline
+// ran and config.output is set. `on_stage` is called after each stage with its record.
+// Throws StageError for a failing stage, Error(io) for an unwritable output, Error(usage) for an
+// unknown --until / --force stage.
+RunResult run_pipeline(const Config& config, const StageRegistry& registry, const RunOptions& options,
+                       const std::function<void(const StageRecord&)>& on_stage = {});
+
+}  // namespace rsp::pipeline
