@@ -23,6 +23,12 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 add_subdirectory(core)
 add_subdirectory(stages)
+# quantize and extract are built once their sources exist (they are added issue by issue).
+foreach(dir quantize extract)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
 add_subdirectory(pipeline)
 
 if(RSP_BUILD_TESTS)

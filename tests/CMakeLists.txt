@@ -26,6 +26,8 @@ endfunction()
 
 rsp_add_test_folder(core "rsp_core")
 rsp_add_test_folder(stages "rsp_stages")
+rsp_add_test_folder(extract "rsp_extract")
+rsp_add_test_folder(quantize "rsp_quantize")
 rsp_add_test_folder(pipeline "rsp_pipeline")
 rsp_add_test_folder(cli "rsp_pipeline")
 if(TARGET rsp_cli_tests)

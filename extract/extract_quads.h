@@ -1,0 +1,66 @@
+// Stage `extract`: QEx-style contouring of an integer-grid map into a pure, manifold quad mesh
+// (design/QUANTIZE_EXTRACT.md sections 2, 6.5, 6.7, 7 level 3, 8.1).
+//
+// Algorithm: sanitize (exact consistent truncation) -> grid vertices owned by exactly one simplex
+// (face interior / edge interior / mesh vertex, exact orient2d) -> ccw local outgoing directions
+// (expected count at interior vertices from the cone index, never from angle sums) -> trace every
+// direction triangle by triangle across the integer transitions (symbolic perturbation of the path
+// to one side makes the exit edge unique when it passes through mesh vertices) -> symmetric
+// connections -> faces by the left-turn rule -> manifold assembly (every rejected face logged) ->
+// validation. Either a valid pure quad mesh is returned or Error(stage_failed) is thrown.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "extract/quad_mesh.h"
+#include "quantize/integer_grid_map.h"
+
+namespace rsp::extract {
+
+struct ExtractOptions {
+  bool allow_folds = true;             // trace through negatively oriented uv triangles (QEx fold-over
+                                       // strategy) when no grid point lies in a fold; false: any
+                                       // negative triangle fails the stage
+  double transition_tolerance = 1e-6;  // max mismatch of the uvs across an edge under its transition
+  double snap_tolerance = 1e-4;        // feature/boundary iso-coordinates within this of an integer snap
+  int max_trace_steps = 100000;        // triangles crossed by one grid edge before giving up
+  bool require_uv_area_match = true;   // fail unless #quads == sum of uv triangle areas (8.1)
+  std::string failure_output_prefix;   // if set and the stage fails: writes <prefix>_partial.obj
+                                       // (all walked faces) and <prefix>_report.txt
+};
+
+struct ExtractReport {
+  int num_faces_positive = 0, num_faces_negative = 0, num_faces_degenerate = 0;  // uv orientation census
+  double max_transition_residual = 0.0;  // before sanitization (uv units)
+  double max_corner_shift = 0.0;         // sanitization displacement (uv units)
+  int num_snapped = 0;                   // iso-coordinates snapped
+  double uv_area = 0.0;                  // sum of uv areas (expected #quads)
+  int grid_vertices_on_face = 0, grid_vertices_on_edge = 0, grid_vertices_on_vertex = 0;
+  int num_local_edges = 0;               // traced directions (= 2 x grid edges)
+  long long num_trace_steps = 0;         // triangles crossed in total
+  int num_traces_through_folds = 0;      // traces that crossed a negative triangle
+  int num_walks = 0;                     // faces + output boundary loops found by the left-turn rule
+  int num_faces_rejected = 0;
+  std::vector<std::string> rejected_faces;  // one line per rejected face (grid vertex ids, reason)
+  int num_quads = 0;
+  int num_output_boundary_loops = 0;
+  int euler_input = 0, euler_output = 0;
+  int boundary_loops_input = 0;
+  int num_cones = 0;                     // interior vertices with index != 0
+  int cone_valence_mismatches = 0;
+  std::vector<std::string> errors;       // why the stage failed (empty on success)
+  std::string summary(bool with_rejected_faces = true) const;  // multi-line report, ends with a newline
+};
+
+struct ExtractResult {
+  QuadMesh mesh;
+  ExtractReport report;
+};
+
+// igm.mesh must be a valid manifold triangle mesh; 3D positions of quad vertices come from
+// barycentric interpolation in the owning simplex (user units of igm.mesh).
+// Throws Error(stage_failed) with a specific message when no valid pure quad mesh can be built;
+// Error(bad_input_data) when the map's arrays do not fit its mesh.
+ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const ExtractOptions& options = {});
+
+}  // namespace rsp::extract
