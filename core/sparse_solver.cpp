@@ -2,7 +2,6 @@
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
-#include <variant>
 
 #include "core/error.h"
 
@@ -33,8 +32,13 @@ SparseSolver::SparseSolver(SolverKind kind) : kind_(kind), impl_(std::make_uniqu
 #ifdef RSP_HAVE_SUITESPARSE
     impl_->spd->cholmod().print = 0;  // failures are reported through Error, not CHOLMOD's stderr
 #endif
-  } else
+  } else {
     impl_->general = std::make_unique<Impl::General>();
+#ifdef RSP_HAVE_SUITESPARSE
+    if (kind == SolverKind::symmetric_indefinite)
+      impl_->general->umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
+#endif
+  }
 }
 SparseSolver::~SparseSolver() = default;
 SparseSolver::SparseSolver(SparseSolver&&) noexcept = default;

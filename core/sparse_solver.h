@@ -1,8 +1,11 @@
 // The one sparse linear solver wrapper: stages never pick a factorization themselves.
 //   spd:     symmetric positive definite (CHOLMOD supernodal when built with SuiteSparse,
 //            Eigen::SimplicialLDLT otherwise)
-//   general: square, possibly unsymmetric or symmetric indefinite, e.g. KKT matrices
-//            (UMFPACK when built with SuiteSparse, Eigen::SparseLU otherwise)
+//   general: square, possibly unsymmetric (UMFPACK when built with SuiteSparse, Eigen::SparseLU
+//            otherwise)
+//   symmetric_indefinite: symmetric matrices with indefinite or zero diagonal blocks, e.g. KKT
+//            systems (UMFPACK with its symmetric strategy: AMD on A + A^T and diagonal pivots
+//            preferred, which keeps the fill of saddle-point systems low; Eigen::SparseLU otherwise)
 // analyze() does the symbolic analysis once for a sparsity pattern; factorize() can then be called
 // repeatedly with new values on the same pattern (Newton iterations).
 #pragma once
@@ -15,7 +18,7 @@ namespace rsp::core {
 
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
-enum class SolverKind { spd, general };
+enum class SolverKind { spd, general, symmetric_indefinite };
 
 class SparseSolver {
  public:

@@ -55,14 +55,20 @@ std::string summary_text(const std::string& stage, const Json& s) {
   return "";
 }
 
-void print_stage(const StageRecord& r) {
+void print_stage(const StageRecord& r, const StageDef* def) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "%-12s %9.3f s  %s", r.stage.c_str(), r.seconds, r.cached ? "(cached)" : "(computed)");
   std::string line = buf;
   std::string extra = summary_text(r.stage, r.summary);
+  if (extra.empty() && def && def->describe) extra = def->describe(r.summary);
   if (!extra.empty()) line += "  " + extra;
   core::log_info(line);
   if (!r.note.empty()) core::log_info("             note: " + r.note);
+  // Debug files a stage stored in its cache entry (e.g. features.obj with the curves as l lines).
+  auto debug = r.summary.find("debug_obj");
+  if (debug != r.summary.end() && debug->is_string() && !r.cache_dir.empty()) {
+    core::log_info("             debug OBJ: " + r.cache_dir + "/" + debug->get<std::string>());
+  }
 }
 
 }  // namespace
@@ -196,7 +202,7 @@ int run_cli(const std::vector<std::string>& args) {
     print_parameters(cfg);
 
     RunResult result = run_pipeline(cfg, registry, a.run, [&](const StageRecord& r) {
-      print_stage(r);
+      print_stage(r, registry.find_stage(r.stage));
       if (r.stage == "load" && r.summary.contains("surface_area")) {
         double area = r.summary["surface_area"].get<double>();
         if (area > 0) core::log_info("goals     " + describe_goals(derive_goals(cfg.target, area)));
@@ -208,7 +214,7 @@ int run_cli(const std::vector<std::string>& args) {
     std::string report = report_path_for(cfg.output);
     if (result.output_written) {
       write_report(report, success_report(cfg, result));
-      core::log_info("output    written to " + result.output_path);
+      core::log_info("output    written to " + result.output_path + " (mesh of stage " + result.output_stage + ")");
       core::log_info("report    " + report);
     } else {
       core::log_info("stopped after " + result.last_stage + " (--until); no output written");

@@ -17,7 +17,8 @@ std::string type_text(const OptionSpec& s) {
     t += ": ";
     for (std::size_t i = 0; i < s.choices.size(); ++i) t += (i ? ", " : "") + ("`\"" + s.choices[i] + "\"`");
   }
-  if ((s.kind == OptionKind::integer || s.kind == OptionKind::number) && (s.range.min || s.range.max)) {
+  if ((s.kind == OptionKind::integer || s.kind == OptionKind::number || s.kind == OptionKind::integer_pairs) &&
+      (s.range.min || s.range.max)) {
     t += ", " + s.range.describe();
   }
   return t;

@@ -20,6 +20,7 @@ const char* option_kind_name(OptionKind kind) {
     case OptionKind::string: return "string";
     case OptionKind::path: return "path";
     case OptionKind::enumeration: return "enum";
+    case OptionKind::integer_pairs: return "integer pairs";
   }
   return "value";
 }
@@ -113,10 +114,40 @@ Json OptionSchema::check_value(const OptionSpec& spec, const Json& value, const 
     case OptionKind::path: {
       if (!value.is_string()) expected("a path string");
       std::string p = value.get<std::string>();
-      if (p.empty()) fail("path must not be empty");
+      if (p.empty()) {
+        if (spec.default_value == Json("")) return Json("");  // optional path: "" means no file
+        fail("path must not be empty");
+      }
       fs::path fp(p);
       if (fp.is_relative() && !base_dir.empty()) fp = fs::path(base_dir) / fp;
       return Json(fp.lexically_normal().string());
+    }
+    case OptionKind::integer_pairs: {
+      if (!value.is_array()) expected("an array of [a, b] integer pairs");
+      Json out = Json::array();
+      for (std::size_t i = 0; i < value.size(); ++i) {
+        const Json& p = value[i];
+        const std::string at = path + "[" + std::to_string(i) + "]";
+        if (!p.is_array() || p.size() != 2) {
+          throw Error(ErrorCode::bad_config, at + ": expected a pair [a, b], got " + describe_json_value(p));
+        }
+        Json pair = Json::array();
+        for (const Json& x : p) {
+          // Integers, or integral floats (as for integer options), within 32 bits.
+          const double d = x.is_number() ? x.get<double>() : 0.5;
+          if (!x.is_number() || d != std::floor(d) || d < double(INT32_MIN) || d > double(INT32_MAX)) {
+            throw Error(ErrorCode::bad_config, at + ": expected 32-bit integers, got " + describe_json_value(x));
+          }
+          const auto v = static_cast<std::int64_t>(d);
+          if (!spec.range.contains(double(v))) {
+            throw Error(ErrorCode::bad_config, at + ": value " + std::to_string(v) + " is out of range (must be " +
+                                                   spec.range.describe() + ")");
+          }
+          pair.push_back(v);
+        }
+        out.push_back(pair);
+      }
+      return out;
     }
     case OptionKind::enumeration: {
       if (!value.is_string()) expected("a string");
@@ -188,6 +219,11 @@ Json OptionSchema::parse_override_text(const OptionSpec& spec, const std::string
       double d = std::strtod(text.c_str(), &end);
       if (text.empty() || *end != '\0' || !std::isfinite(d)) fail("a number");
       return Json(d);
+    }
+    case OptionKind::integer_pairs: {
+      Json j = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+      if (j.is_discarded()) fail("a JSON array of [a, b] integer pairs, e.g. [[0,1],[1,2]]");
+      return j;  // shape checked by check_value
     }
     case OptionKind::string:
     case OptionKind::path:

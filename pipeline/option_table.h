@@ -17,6 +17,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <array>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -26,7 +27,7 @@
 
 namespace rsp::pipeline {
 
-enum class OptionKind { boolean, integer, number, string, path, enumeration };
+enum class OptionKind { boolean, integer, number, string, path, enumeration, integer_pairs };
 const char* option_kind_name(OptionKind kind);  // "boolean", "integer", ...
 std::string format_number(double v);             // "1", "0.01", "1e-12" (integral values without ".0")
 
@@ -114,11 +115,27 @@ class OptionTable : public OptionSchema {
                [field](T& t, const Json& j) { t.*field = j.get<std::string>(); },
                [field](const T& t) { return Json(t.*field); });
   }
-  // A filesystem path; relative values are resolved against the config file's directory.
+  // A filesystem path; relative values are resolved against the config file's directory. If the
+  // struct's default is "", the empty string is accepted and means "no file".
   OptionTable& path(const char* key, std::string T::*field, const char* doc) {
     return add(key, OptionKind::path, doc, Range::any(), {},
                [field](T& t, const Json& j) { t.*field = j.get<std::string>(); },
                [field](const T& t) { return Json(t.*field); });
+  }
+  // A list of integer pairs, e.g. vertex-id pairs: [[0, 1], [1, 2]] in JSON. `range` bounds every
+  // number (at most 32-bit integers).
+  OptionTable& integer_pairs(const char* key, std::vector<std::array<int, 2>> T::*field, const char* doc,
+                             Range range = Range::any()) {
+    return add(key, OptionKind::integer_pairs, doc, range, {},
+               [field](T& t, const Json& j) {
+                 (t.*field).clear();
+                 for (const auto& p : j) (t.*field).push_back({p[0].get<int>(), p[1].get<int>()});
+               },
+               [field](const T& t) {
+                 Json a = Json::array();
+                 for (const auto& p : t.*field) a.push_back(Json::array({p[0], p[1]}));
+                 return a;
+               });
   }
   // Enum stored in the struct, spelled by `choices` in JSON. An unknown string is an error.
   template <class E>

@@ -32,6 +32,8 @@ struct StageDef {
   // target if the stage uses it). May be empty. Throws like the stage would (missing input ...).
   std::function<Json(const Config&)> external_key;
   std::function<ArtifactPtr(StageContext&)> run;
+  // Optional: the stage's one-line summary for the CLI, from its summary object (may be cached).
+  std::function<std::string(const Json& summary)> describe;
 };
 
 class StageRegistry {

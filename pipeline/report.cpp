@@ -22,7 +22,10 @@ Json success_report(const Config& config, const RunResult& result) {
   }
   Json j = {{"status", "ok"}, {"last_stage", result.last_stage}, {"stages", stages},
             {"config", config.to_json()}};
-  if (result.output_written) j["output"] = result.output_path;
+  if (result.output_written) {
+    j["output"] = result.output_path;
+    j["output_stage"] = result.output_stage;
+  }
   return j;
 }
 

@@ -95,7 +95,14 @@ RunResult run_pipeline(const Config& config, const StageRegistry& registry, cons
   }
   if (force_all) std::fill(forced.begin(), forced.end(), true);
   const bool write_output = last == int(stages.size()) - 1 && !config.output.empty();
-  if (write_output) check_output_writable(config.output);
+  int output_stage = -1;  // last stage whose artifact can be written as the output
+  for (int i = int(stages.size()) - 1; i >= 0 && output_stage < 0; --i) {
+    if (registry.codec(stages[i].output).write_output) output_stage = i;
+  }
+  if (write_output) {
+    RSP_ASSERT(output_stage >= 0, "no stage of the pipeline produces an artifact that can be written as output");
+    check_output_writable(config.output);
+  }
 
   std::optional<ArtifactCache> cache;
   if (config.cache.enabled) {
@@ -223,13 +230,13 @@ RunResult run_pipeline(const Config& config, const StageRegistry& registry, cons
   }
 
   if (write_output) {
-    const StageDef& s = stages[last];
+    const StageDef& s = stages[output_stage];
     const ArtifactCodec& codec = registry.codec(s.output);
-    RSP_ASSERT(static_cast<bool>(codec.write_output), "artifact " << codec.type << " cannot be written as output");
-    const ArtifactPtr& final_artifact = obtain(last);
+    const ArtifactPtr& final_artifact = obtain(output_stage);
     codec.write_output(*final_artifact, config.output);
     result.output_written = true;
     result.output_path = config.output;
+    result.output_stage = s.name;
   }
   return result;
 }

@@ -33,6 +33,7 @@ struct RunResult {
   std::string last_stage;
   bool output_written = false;
   std::string output_path;
+  std::string output_stage;  // the stage whose artifact was written as the output
 };
 
 // A stage failed; code() is the stage's error code (bad_input_data, missing_input, stage_failed ...).
@@ -54,7 +55,9 @@ std::string stage_cache_key(const StageDef& stage, const ArtifactCodec& codec, c
 void validate_run_options(const StageRegistry& registry, const RunOptions& options);
 
 // Runs the pipeline up to options.until; writes config.output when the last stage of the pipeline
-// ran and config.output is set. `on_stage` is called after each stage with its record.
+// ran and config.output is set. The output is the artifact of the last stage whose codec has
+// write_output (a cross field is not a mesh: the refined mesh of `features` is written until a
+// later stage produces one). `on_stage` is called after each stage with its record.
 // Throws StageError for a failing stage, Error(io) for an unwritable output, Error(usage) for an
 // unknown --until / --force stage.
 RunResult run_pipeline(const Config& config, const StageRegistry& registry, const RunOptions& options,

@@ -36,6 +36,77 @@ std::vector<char> flags_from_pairs(const core::HalfedgeMesh& topo, const std::ve
   return flags;
 }
 
+// Noise filter of FeaturesOptions (issue 8): drops whole networks of sharp edges that are short
+// or sit in noisy surroundings. sharp: #E, modified in place.
+void filter_sharp_networks(const core::Mesh& mesh, const core::HalfedgeMesh& topo, const std::vector<double>& dihedral,
+                           const FeaturesOptions& options, std::vector<char>& sharp, FeaturesReport& rep) {
+  const int ne = topo.num_edges(), nv = topo.num_vertices();
+  std::vector<int> parent(nv);
+  for (int v = 0; v < nv; ++v) parent[v] = v;
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::vector<char> on_network(nv, 0);
+  for (int e = 0; e < ne; ++e) {
+    if (!sharp[e]) continue;
+    const int h = topo.edge_h0(e);
+    const int a = find(topo.from(h)), b = find(topo.to(h));
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    on_network[topo.from(h)] = on_network[topo.to(h)] = 1;
+  }
+  // Network ids in order of their smallest vertex (deterministic).
+  std::vector<int> id(nv, -1);
+  int networks = 0;
+  for (int v = 0; v < nv; ++v)
+    if (on_network[v] && id[find(v)] < 0) id[find(v)] = networks++;
+  rep.num_sharp_networks = networks;
+  if (networks == 0) return;
+  const double diag = (mesh.vertices.colwise().maxCoeff() - mesh.vertices.colwise().minCoeff()).norm();
+  std::vector<double> length(networks, 0.0);
+  std::vector<int> edges(networks, 0), band(networks, 0), noisy(networks, 0);
+  for (int e = 0; e < ne; ++e) {
+    const int h = topo.edge_h0(e);
+    const int a = topo.from(h), b = topo.to(h);
+    if (sharp[e]) {
+      const int n = id[find(a)];
+      length[n] += (mesh.vertices.row(a) - mesh.vertices.row(b)).norm();
+      ++edges[n];
+      continue;
+    }
+    if (topo.is_boundary_edge(e)) continue;
+    const int na = on_network[a] ? id[find(a)] : -1, nb = on_network[b] ? id[find(b)] : -1;
+    const bool is_noisy = dihedral[e] > options.noise_angle_fraction * options.sharp_angle_deg * M_PI / 180.0;
+    for (int n : {na, nb == na ? -1 : nb}) {
+      if (n < 0) continue;
+      ++band[n];
+      noisy[n] += is_noisy;
+    }
+  }
+  std::vector<char> drop(networks, 0);
+  for (int n = 0; n < networks; ++n) {
+    const double noise = band[n] > 0 ? static_cast<double>(noisy[n]) / band[n] : 0.0;
+    if (length[n] < options.min_feature_length * diag) {
+      drop[n] = 1;
+      ++rep.num_networks_dropped_short;
+    } else if (noise > options.max_feature_noise) {
+      drop[n] = 1;
+      ++rep.num_networks_dropped_noisy;
+    } else {
+      ++rep.num_networks_kept;
+    }
+  }
+  for (int e = 0; e < ne; ++e) {
+    if (!sharp[e]) continue;
+    if (drop[id[find(topo.from(topo.edge_h0(e)))]]) {
+      sharp[e] = 0;
+      ++rep.num_sharp_edges_dropped;
+    } else {
+      ++rep.num_sharp_edges_kept;
+    }
+  }
+}
+
 }  // namespace
 
 FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& options,
@@ -47,6 +118,12 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
     throw Error(ErrorCode::bad_config, "features.sharp_angle_deg must be >= 0");
   if (!(options.min_curve_length >= 0.0))
     throw Error(ErrorCode::bad_config, "features.min_curve_length must be >= 0");
+  if (!(options.min_feature_length >= 0.0))
+    throw Error(ErrorCode::bad_config, "features.min_feature_length must be >= 0");
+  if (!(options.max_feature_noise >= 0.0 && options.max_feature_noise <= 1.0))
+    throw Error(ErrorCode::bad_config, "features.max_feature_noise must be in [0, 1]");
+  if (!(options.noise_angle_fraction >= 0.0 && options.noise_angle_fraction <= 1.0))
+    throw Error(ErrorCode::bad_config, "features.noise_angle_fraction must be in [0, 1]");
   if (!(options.corner_turn_angle_deg >= 0.0))
     throw Error(ErrorCode::bad_config, "features.corner_turn_angle_deg must be >= 0");
   FeaturesReport rep;
@@ -66,6 +143,7 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
   fm.mesh = mesh;
   fm.edge_constrained.assign(ne, 0);
   std::vector<char> sharp(ne, 0);
+  std::vector<double> dihedral(ne, 0.0);
   const double sharp_limit = options.sharp_angle_deg * M_PI / 180.0;
   for (int e = 0; e < ne; ++e) {
     const int h0 = topo.edge_h0(e), h1 = topo.edge_h1(e);
@@ -75,13 +153,14 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
       continue;
     }
     const core::Vec3 n0 = face_normal(mesh, h0 / 3), n1 = face_normal(mesh, h1 / 3);
-    const double dihedral = std::atan2(n0.cross(n1).norm(), n0.dot(n1));
-    if (dihedral > sharp_limit) {
+    dihedral[e] = std::atan2(n0.cross(n1).norm(), n0.dot(n1));
+    if (dihedral[e] > sharp_limit) {
       sharp[e] = 1;
-      fm.edge_constrained[e] = 1;
       ++rep.num_sharp_edges;
     }
   }
+  filter_sharp_networks(mesh, topo, dihedral, options, sharp, rep);
+  for (int e = 0; e < ne; ++e) fm.edge_constrained[e] |= sharp[e];
   std::vector<std::array<int, 2>> user = options.user_feature_edges;
   if (!options.feature_edges_file.empty()) {
     const auto from_file = read_feature_edge_file(options.feature_edges_file);
@@ -164,7 +243,10 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
   rep.num_output_faces = fm.mesh.num_faces();
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ostringstream os;
-  os << "features: " << rep.num_sharp_edges << " sharp + " << rep.num_boundary_edges << " boundary + "
+  os << "features: " << rep.num_sharp_edges << " sharp edges in " << rep.num_sharp_networks
+     << " networks: kept " << rep.num_networks_kept << " (" << rep.num_sharp_edges_kept << " edges), dropped "
+     << rep.num_networks_dropped_short << " short + " << rep.num_networks_dropped_noisy << " noisy ("
+     << rep.num_sharp_edges_dropped << " edges); " << rep.num_sharp_edges_kept << " sharp + " << rep.num_boundary_edges << " boundary + "
      << rep.num_user_edges << " user edges, " << rep.num_curves << " curves ("
      << rep.num_dropped_curves << " dropped), " << rep.num_feature_corners << " corners, "
      << rep.num_barycentre_splits << " barycentre + " << rep.num_midpoint_splits

@@ -17,6 +17,18 @@ struct FeaturesOptions {
                                         // (180 - angle between its two edges) is a feature corner
   double min_curve_length = 0.0;        // drop non-boundary curves shorter than this fraction of
                                         // the bounding-box diagonal (0 keeps all)
+  // Noise filter for sharp edges (issue 8). A *network* is a connected set of sharp edges (joined
+  // at shared vertices; boundary and user edges are never filtered). Its *band* is the set of
+  // other interior edges touching one of its vertices; a band edge is *noisy* if its dihedral
+  // angle exceeds noise_angle_fraction * sharp_angle_deg. A network is kept iff
+  //   length >= min_feature_length * bbox diagonal  and  noisy fraction of its band <= max_feature_noise.
+  // CAD creases have flat surroundings (measured noisy fraction <= 0.028 on fandisk and all MAMBO
+  // models, network lengths >= 0.139 diagonals except 3-edge specks); organic "sharp" edges sit
+  // in bumpy surroundings (>= 0.157 on spot / elephant / bunny / armadillo for networks longer
+  // than 0.1 diagonals) or are short.
+  double min_feature_length = 0.1;      // fraction of the bounding-box diagonal; 0 keeps all
+  double max_feature_noise = 0.08;      // in [0, 1]; 1 keeps all
+  double noise_angle_fraction = 0.5;    // band edge is noisy above this fraction of sharp_angle_deg
   std::vector<std::array<int, 2>> user_feature_edges;  // extra constrained edges, vertex-id pairs
   std::string feature_edges_file;       // optional file of extra edges (see read_feature_edge_file)
   bool refine = true;                   // split triangles / edges so the constraints are compatible
@@ -26,6 +38,12 @@ struct FeaturesReport {
   int num_sharp_edges = 0;        // detected by the dihedral angle (input mesh)
   int num_boundary_edges = 0;     // input mesh
   int num_user_edges = 0;         // distinct user edges (input mesh)
+  int num_sharp_networks = 0;     // connected sets of sharp edges (before the noise filter)
+  int num_networks_kept = 0;
+  int num_networks_dropped_short = 0;  // shorter than min_feature_length (checked first)
+  int num_networks_dropped_noisy = 0;  // band noisier than max_feature_noise
+  int num_sharp_edges_kept = 0;        // sharp edges left after the noise filter
+  int num_sharp_edges_dropped = 0;     // sharp edges of dropped networks
   int num_dropped_curves = 0;     // curves shorter than min_curve_length
   int num_dropped_edges = 0;      // edges of those curves
   int num_barycentre_splits = 0;  // triangles with >= 2 constrained edges split at the barycentre

@@ -8,74 +8,10 @@
 
 #include "core/error.h"
 #include "core/sparse_solver.h"
+#include "stages/frame_field/connection_laplacian.h"
 
 namespace rsp::stages {
 namespace {
-
-using Complex = std::complex<double>;
-using Triplet = Eigen::Triplet<double>;
-
-// Edge weight: edge length over the distance between the centroids across it (2/3 of the heights).
-double edge_weight(const core::HalfedgeMesh& topo, const core::Geometry& geom, int e) {
-  const int h0 = topo.edge_h0(e), h1 = topo.edge_h1(e);
-  const double l = geom.halfedge_length[h0];
-  return 3.0 * l * l / (2.0 * (geom.face_area[h0 / 3] + geom.face_area[h1 / 3]));
-}
-
-// Adds the 2x2 real block of complex entry c at (i, j) (unknown ids, -1 = not an unknown).
-void add_block(std::vector<Triplet>& t, int i, int j, Complex c) {
-  t.emplace_back(2 * i, 2 * j, c.real());
-  t.emplace_back(2 * i, 2 * j + 1, -c.imag());
-  t.emplace_back(2 * i + 1, 2 * j, c.imag());
-  t.emplace_back(2 * i + 1, 2 * j + 1, c.real());
-}
-
-Complex get(const Eigen::VectorXd& x, int i) { return {x[2 * i], x[2 * i + 1]}; }
-void put(Eigen::VectorXd& x, int i, Complex c) {
-  x[2 * i] = c.real();
-  x[2 * i + 1] = c.imag();
-}
-
-// Hermitian form z* A z restricted to unknowns: A_ii += w, A_jj += w, A_ji -= w r, A_ij -= w conj(r)
-// for E = w |z_j - r z_i|^2 with i = f0, j = f1. Known faces go to the right-hand side rhs = -A_uk z_k.
-struct System {
-  core::SparseMatrix a;     // 2n x 2n, n = number of unknown faces
-  Eigen::VectorXd rhs;      // 2n
-  Eigen::VectorXd mass;     // 2n (face areas, duplicated)
-};
-
-System assemble(const core::HalfedgeMesh& topo, const core::Geometry& geom, const std::vector<int>& unknown,
-                int n, const std::vector<Complex>& known) {
-  System s;
-  std::vector<Triplet> t;
-  t.reserve(static_cast<size_t>(topo.num_edges()) * 16);
-  s.rhs = Eigen::VectorXd::Zero(2 * n);
-  s.mass.resize(2 * n);
-  for (int f = 0; f < topo.num_faces(); ++f)
-    if (unknown[f] >= 0) s.mass[2 * unknown[f]] = s.mass[2 * unknown[f] + 1] = geom.face_area[f];
-  for (int e = 0; e < topo.num_edges(); ++e) {
-    const int h0 = topo.edge_h0(e), h1 = topo.edge_h1(e);
-    if (h1 < 0) continue;
-    const int f0 = h0 / 3, f1 = h1 / 3;
-    const double w = edge_weight(topo, geom, e);
-    const Complex r = std::polar(1.0, 4.0 * geom.edge_transport[e]);
-    const int i = unknown[f0], j = unknown[f1];
-    if (i >= 0) add_block(t, i, i, w);
-    if (j >= 0) add_block(t, j, j, w);
-    if (i >= 0 && j >= 0) {
-      add_block(t, j, i, -w * r);
-      add_block(t, i, j, -w * std::conj(r));
-    } else if (j >= 0) {  // f0 known: row j gets -A_ji z_i = w r z_i
-      put(s.rhs, j, get(s.rhs, j) + w * r * known[f0]);
-    } else if (i >= 0) {  // f1 known: row i gets w conj(r) z_j
-      put(s.rhs, i, get(s.rhs, i) + w * std::conj(r) * known[f1]);
-    }
-  }
-  s.a.resize(2 * n, 2 * n);
-  s.a.setFromTriplets(t.begin(), t.end());
-  s.a.makeCompressed();
-  return s;
-}
 
 double wrap_quarter(double a) {  // to [-pi/4, pi/4)
   const double q = M_PI / 2;
@@ -122,9 +58,46 @@ double cross_field_energy(const core::HalfedgeMesh& topo, const core::Geometry& 
     const int h0 = topo.edge_h0(e), h1 = topo.edge_h1(e);
     if (h1 < 0) continue;
     const Complex z0 = std::polar(1.0, 4.0 * xi[h0 / 3]), z1 = std::polar(1.0, 4.0 * xi[h1 / 3]);
-    energy += edge_weight(topo, geom, e) * std::norm(z1 - std::polar(1.0, 4.0 * geom.edge_transport[e]) * z0);
+    energy += connection_edge_weight(topo, geom, e) * std::norm(z1 - std::polar(1.0, 4.0 * geom.edge_transport[e]) * z0);
   }
   return energy;
+}
+
+std::vector<double> smooth_cross_field(const core::HalfedgeMesh& topo, const core::Geometry& geom,
+                                       const std::vector<char>& edge_constrained, const std::vector<double>& xi,
+                                       int steps, double smoothing_time) {
+  const int nf = topo.num_faces();
+  const std::vector<double> target = face_alignment_angles(topo, geom, edge_constrained);
+  std::vector<int> unknown(nf, -1);
+  std::vector<Complex> known(nf, Complex(0.0, 0.0));
+  int n = 0;
+  for (int f = 0; f < nf; ++f) {
+    if (std::isnan(target[f]))
+      unknown[f] = n++;
+    else
+      known[f] = std::polar(1.0, 4.0 * target[f]);
+  }
+  std::vector<double> out = xi;
+  if (n == 0 || steps <= 0) return out;
+  const ConnectionSystem sys = assemble_connection_laplacian(topo, geom, unknown, n, known);
+  const double t = smoothing_time * geom.total_area;
+  core::SparseMatrix heat = t * sys.a;
+  for (int k = 0; k < 2 * n; ++k) heat.coeffRef(k, k) += sys.mass[k];
+  core::SparseSolver solver(core::SolverKind::spd);
+  solver.compute(heat);
+  Eigen::VectorXd y(2 * n);
+  for (int f = 0; f < nf; ++f)
+    if (unknown[f] >= 0) block_put(y, unknown[f], std::polar(1.0, 4.0 * xi[f]));
+  for (int step = 0; step < steps; ++step) {
+    y = solver.solve(Eigen::VectorXd(sys.mass.cwiseProduct(y) + t * sys.rhs));
+    for (int f = 0; f < nf; ++f) {
+      if (unknown[f] < 0) continue;
+      const Complex z = block_get(y, unknown[f]);
+      block_put(y, unknown[f], std::abs(z) > 0 ? z / std::abs(z) : Complex(1, 0));
+    }
+  }
+  for (int f = 0; f < nf; ++f) out[f] = unknown[f] >= 0 ? std::arg(block_get(y, unknown[f])) / 4.0 : target[f];
+  return out;
 }
 
 std::vector<double> smoothest_cross_field(const core::HalfedgeMesh& topo, const core::Geometry& geom,
@@ -154,7 +127,7 @@ std::vector<double> smoothest_cross_field(const core::HalfedgeMesh& topo, const 
   core::SparseSolver solver(core::SolverKind::spd);
   rep.solver_backend = solver.backend_name();
   if (n > 0) {
-    const System sys = assemble(topo, geom, unknown, n, known);
+    const ConnectionSystem sys = assemble_connection_laplacian(topo, geom, unknown, n, known);
     Eigen::VectorXd x;
     if (rep.num_fixed_faces > 0) {
       // A_ff is positive definite as soon as one face per component is fixed.
@@ -185,7 +158,7 @@ std::vector<double> smoothest_cross_field(const core::HalfedgeMesh& topo, const 
       rep.eigenvalue = lambda;
     }
     for (int f = 0; f < nf; ++f)
-      if (unknown[f] >= 0) z[f] = get(x, unknown[f]);
+      if (unknown[f] >= 0) z[f] = block_get(x, unknown[f]);
 
     // Heat-flow steps with per-face normalisation (paper 6.1.1): (M + t A) z' = M z - t A_fc z_c.
     if (options.smoothing_steps > 0) {
@@ -197,10 +170,10 @@ std::vector<double> smoothest_cross_field(const core::HalfedgeMesh& topo, const 
       Eigen::VectorXd y(2 * n);
       for (int step = 0; step < options.smoothing_steps; ++step) {
         for (int f = 0; f < nf; ++f)
-          if (unknown[f] >= 0) put(y, unknown[f], std::abs(z[f]) > 0 ? z[f] / std::abs(z[f]) : Complex(1, 0));
+          if (unknown[f] >= 0) block_put(y, unknown[f], std::abs(z[f]) > 0 ? z[f] / std::abs(z[f]) : Complex(1, 0));
         y = heat_solver.solve(Eigen::VectorXd(sys.mass.cwiseProduct(y) + t * sys.rhs));
         for (int f = 0; f < nf; ++f)
-          if (unknown[f] >= 0) z[f] = get(y, unknown[f]);
+          if (unknown[f] >= 0) z[f] = block_get(y, unknown[f]);
       }
     }
   }

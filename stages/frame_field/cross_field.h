@@ -41,6 +41,12 @@ std::vector<double> smoothest_cross_field(const core::HalfedgeMesh& topology, co
                                           const CrossFieldOptions& options = {},
                                           CrossFieldReport* report = nullptr);
 
+// Heat-flow / Ginzburg-Landau steps (paper 6.1.1) applied to a given field xi (#F): per step
+// (M + t A) z' = M z/|z| with faces next to a constrained edge kept fixed; t = smoothing_time * area.
+std::vector<double> smooth_cross_field(const core::HalfedgeMesh& topology, const core::Geometry& geometry,
+                                       const std::vector<char>& edge_constrained, const std::vector<double>& xi,
+                                       int steps, double smoothing_time);
+
 // E of the unit field z_f = exp(4 i xi_f) (the energy above; 0 for a parallel field).
 double cross_field_energy(const core::HalfedgeMesh& topology, const core::Geometry& geometry,
                           const std::vector<double>& face_cross_angle);

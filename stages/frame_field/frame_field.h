@@ -20,6 +20,13 @@ struct FrameField {
   std::vector<int> boundary_cones;       // boundary vertices with index != 0 (e.g. +1/4 at a convex
                                          //     90 degree corner of a boundary-aligned field), ascending
   int seed_face = 0;                     // root of the BFS labelling (phi_seed = representative in (-pi/4, pi/4])
+  std::vector<double> vertex_curvature_aspect;  // #V in `curvature` mode, empty otherwise: target v0_i
+                                         //     = +-1/2 log r, r = |k_max / k_min| (paper 6.4.2), in the
+                                         //     convention of the solver's v (corner value s_c v0_i);
+                                         //     + when X1 runs along the k_max direction. r is
+                                         //     regularised and clamped (k_min = 0 on a cylinder):
+                                         //     r = min((|k_max| + e) / (|k_min| + e), max_curvature_aspect),
+                                         //     curvatures at total area 1 (curvature_field.h)
 };
 
 }  // namespace rsp::stages

@@ -9,8 +9,11 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "core/sparse_solver.h"
 #include "stages/frame_field/cross_field.h"
+#include "stages/frame_field/curvature_field.h"
 #include "stages/frame_field/reference_frame.h"
+#include "stages/frame_field/trivial_connection.h"
 
 namespace rsp::stages {
 
@@ -28,9 +31,6 @@ FrameField compute_frame_field(const FeatureMesh& fm, const FrameFieldOptions& o
   using core::Error;
   using core::ErrorCode;
   const auto t0 = std::chrono::steady_clock::now();
-  if (options.mode != FrameFieldMode::smooth)
-    throw Error(ErrorCode::bad_config, std::string("frame_field.mode '") + frame_field_mode_name(options.mode) +
-                                           "' is not implemented yet (use 'smooth')");
   const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
   const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
   if (!fm.edge_constrained.empty() && static_cast<int>(fm.edge_constrained.size()) != topo.num_edges()) {
@@ -41,17 +41,88 @@ FrameField compute_frame_field(const FeatureMesh& fm, const FrameFieldOptions& o
   }
   const std::vector<char> none;
   const std::vector<char>& constrained = options.align_to_features ? fm.edge_constrained : none;
-
-  CrossFieldOptions co;
-  co.max_power_iterations = options.max_power_iterations;
-  co.power_tolerance = options.power_tolerance;
-  co.smoothing_steps = options.smoothing_steps;
-  co.smoothing_time = options.smoothing_time;
-  CrossFieldReport crep;
-  const std::vector<double> xi = smoothest_cross_field(topo, geom, constrained, co, &crep);
-  FrameField ff = build_reference_frame(topo, geom, xi, constrained, options.seed_face);
+  if (options.mode != FrameFieldMode::prescribed_cones && !options.cones.empty())
+    throw Error(ErrorCode::bad_config, std::string("frame_field.cones is only used by mode 'prescribed_cones' (mode is '") +
+                                           frame_field_mode_name(options.mode) + "')");
 
   FrameFieldReport rep;
+  CrossFieldReport crep;
+  std::vector<double> xi;
+  PrincipalCurvatures curvatures;
+  CurvatureFieldOptions cfo;
+  cfo.diffusion_time = options.curvature_diffusion_time;
+  cfo.gaussian_epsilon = options.curvature_gaussian_epsilon;
+  cfo.aspect_epsilon = options.curvature_aspect_epsilon;
+  cfo.max_aspect_ratio = options.max_curvature_aspect;
+  switch (options.mode) {
+    case FrameFieldMode::smooth: {
+      CrossFieldOptions co;
+      co.max_power_iterations = options.max_power_iterations;
+      co.power_tolerance = options.power_tolerance;
+      co.smoothing_steps = options.smoothing_steps;
+      co.smoothing_time = options.smoothing_time;
+      xi = smoothest_cross_field(topo, geom, constrained, co, &crep);
+      break;
+    }
+    case FrameFieldMode::curvature: {
+      curvatures = principal_curvatures(fm.mesh, topo, geom, cfo.aspect_epsilon);
+      CurvatureFieldReport kr;
+      xi = curvature_cross_field(topo, geom, curvatures, constrained, cfo, &kr);
+      if (options.smoothing_steps > 0) xi = smooth_cross_field(topo, geom, constrained, xi, options.smoothing_steps,
+                                                               options.smoothing_time);
+      int conflicting = 0;
+      face_alignment_angles(topo, geom, constrained, &conflicting);
+      crep.num_fixed_faces = kr.num_fixed_faces;
+      crep.num_conflicting_faces = conflicting;
+      crep.energy = cross_field_energy(topo, geom, xi);
+      crep.solver_backend = core::SparseSolver(core::SolverKind::spd).backend_name();
+      rep.mean_anisotropy = kr.mean_anisotropy;
+      break;
+    }
+    case FrameFieldMode::prescribed_cones: {
+      int num_constrained = 0;
+      for (char c : constrained) num_constrained += c != 0;
+      if (num_constrained > 0) {
+        std::ostringstream os;
+        os << "frame_field.mode 'prescribed_cones' cannot align the field to the " << num_constrained
+           << " constrained (feature / boundary) edges; set frame_field.align_to_features = false";
+        throw Error(ErrorCode::bad_config, os.str());
+      }
+      TrivialConnectionReport tr;
+      xi = trivial_connection_field(topo, geom, options.cones, options.seed_face, &tr);
+      crep.energy = cross_field_energy(topo, geom, xi);
+      crep.solver_backend = core::SparseSolver(core::SolverKind::spd).backend_name();
+      rep.max_connection_adjustment = tr.max_adjustment;
+      rep.num_generator_rows = tr.num_generator_rows;
+      break;
+    }
+  }
+  FrameField ff = build_reference_frame(topo, geom, xi, constrained, options.seed_face);
+  if (options.mode == FrameFieldMode::curvature) {
+    ff.vertex_curvature_aspect = curvature_aspect_targets(topo, geom, curvatures, ff, cfo);
+    for (double v : ff.vertex_curvature_aspect)
+      rep.max_abs_curvature_aspect = std::max(rep.max_abs_curvature_aspect, std::abs(v));
+  }
+  if (options.mode == FrameFieldMode::prescribed_cones) {
+    // The matched field must show exactly the prescribed cones (fails when |x_e| >= pi/4 near a cone).
+    std::vector<double> wanted(topo.num_vertices(), 0.0);
+    for (const auto& c : options.cones) wanted[c[0]] = c[1] / 4.0;
+    int mismatches = 0, first = -1;
+    for (int v = 0; v < topo.num_vertices(); ++v)
+      if (!topo.is_boundary_vertex(v) && ff.vertex_index[v] != wanted[v]) {
+        if (first < 0) first = v;
+        ++mismatches;
+      }
+    if (mismatches > 0) {
+      std::ostringstream os;
+      os << "frame_field: prescribed cones not reproduced at " << mismatches << " vertices (first: vertex " << first
+         << " has index " << ff.vertex_index[first] << ", wanted " << wanted[first]
+         << "); the connection needs rotations up to " << rep.max_connection_adjustment
+         << " rad per edge (> pi/4): refine the mesh around high-index cones";
+      throw Error(ErrorCode::stage_failed, os.str());
+    }
+  }
+
   rep.mode = frame_field_mode_name(options.mode);
   rep.num_fixed_faces = crep.num_fixed_faces;
   rep.num_conflicting_faces = crep.num_conflicting_faces;
@@ -72,7 +143,13 @@ FrameField compute_frame_field(const FeatureMesh& fm, const FrameFieldOptions& o
   os << "frame_field: " << rep.mode << ", " << rep.num_fixed_faces << " fixed faces, "
      << rep.num_cones << " cones (" << rep.num_odd_cones << " odd), " << rep.num_jumps
      << " jump edges, index sum " << rep.index_sum << ", energy " << rep.energy << ", "
-     << rep.power_iterations << " power its, " << rep.solver_backend << " (" << rep.seconds << " s)";
+     << rep.power_iterations << " power its, " << rep.solver_backend;
+  if (options.mode == FrameFieldMode::curvature)
+    os << ", mean anisotropy " << rep.mean_anisotropy << ", max |v0| " << rep.max_abs_curvature_aspect;
+  if (options.mode == FrameFieldMode::prescribed_cones)
+    os << ", max connection change " << rep.max_connection_adjustment << " rad, " << rep.num_generator_rows
+       << " generator cycles";
+  os << " (" << rep.seconds << " s)";
   core::log_info(os.str());
   if (report) *report = rep;
   return ff;

@@ -1,6 +1,7 @@
 // Stage `frame_field`: cross field on the feature mesh, then the reference frame X0 with jumps,
 // omega0, corner signs and cones (paper 5.3, 6.1.1; RSP_MATH 2, 3.4).
 #pragma once
+#include <array>
 #include <string>
 #include <vector>
 
@@ -13,8 +14,10 @@ namespace rsp::stages {
 
 enum class FrameFieldMode {
   smooth,            // smoothest field (Knoppel et al. 2013) aligned to constrained edges
-  curvature,         // principal curvature directions (not implemented yet: throws bad_config)
-  prescribed_cones,  // trivial connection with user cones (not implemented yet: throws bad_config)
+  curvature,         // principal curvature directions (Cohen-Steiner & Morvan 2003) smoothed by
+                     // curvature-dependent diffusion (paper 6.4.2), plus vertex_curvature_aspect
+  prescribed_cones,  // trivial connection with the user's cones (Crane et al. 2010); no feature
+                     // alignment (needs align_to_features = false when the mesh has constrained edges)
 };
 const char* frame_field_mode_name(FrameFieldMode mode);
 
@@ -27,6 +30,14 @@ struct FrameFieldOptions {
   int smoothing_steps = 0;           // heat-flow normalisation steps after the solve
   double smoothing_time = 1e-3;      // diffusion time per step, relative to the total area
   int seed_face = 0;                 // root of the BFS labelling
+  // curvature mode (curvature_field.h)
+  double curvature_diffusion_time = 1e-3;    // implicit diffusion time, relative to the total area
+  double curvature_gaussian_epsilon = 1e-3;  // eps of the diffusion rate a = 1/(|K| + eps), area 1
+  double curvature_aspect_epsilon = 0.05;    // regulariser of r = (|k_max| + e) / (|k_min| + e)
+  double max_curvature_aspect = 10.0;        // clamp of r, so |v0| <= 1/2 log 10 = 1.151
+  // prescribed_cones mode (trivial_connection.h)
+  std::vector<std::array<int, 2>> cones;     // (vertex id, k): cone of index k/4 at that interior
+                                             // vertex; on a closed mesh sum k must be 4 chi
 };
 
 struct FrameFieldReport {
@@ -42,10 +53,16 @@ struct FrameFieldReport {
   int num_boundary_cones = 0;
   double index_sum = 0.0;            // sum of all vertex indices (= Euler characteristic)
   std::string solver_backend;
+  double mean_anisotropy = 0.0;      // curvature mode: area-weighted mean face anisotropy in [0, 1]
+  double max_abs_curvature_aspect = 0.0;  // curvature mode: max |v0|
+  double max_connection_adjustment = 0.0; // prescribed_cones mode: max |x_e| (rad)
+  int num_generator_rows = 0;        // prescribed_cones mode: homology / boundary-loop cycles
   double seconds = 0.0;
 };
 
-// Throws Error(bad_config) for an unimplemented mode, Error(bad_input_data) for a mesh the
+// Throws Error(bad_config) for invalid options (prescribed cones violating Poincare-Hopf, ...),
+// Error(stage_failed) when a prescribed cone cannot be represented (adjustments >= pi/4 on a
+// coarse ring: the matched field shows another index), Error(bad_input_data) for a mesh the
 // reference frame cannot be built on (several components), Error(stage_failed) on solver failure.
 FrameField compute_frame_field(const FeatureMesh& feature_mesh, const FrameFieldOptions& options = {},
                                FrameFieldReport* report = nullptr);

@@ -157,9 +157,15 @@ TEST_F(CliTest, EveryBadMeshKindGivesItsSpecificError) {
 TEST_F(CliTest, MultipleComponentsAcceptedWhenAllowed) {
   fs::create_directories(at("bad"));
   auto c = rsp::testing::write_bad_mesh(rsp::testing::BadMeshKind::multiple_components, at("bad"));
-  CliRun r = rsp("--input " + quote(c.path) + " --output o.obj --no-cache --set stages.load.allow_multiple_components=true");
+  CliRun r = rsp("--input " + quote(c.path) + " --output o.obj --no-cache --until load"
+                 " --set stages.load.allow_multiple_components=true");
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("2 component(s)"), std::string::npos) << r.err;
+  // The reference frame of frame_field needs one component: the full run stops there (exit 65).
+  CliRun full = rsp("--input " + quote(c.path) + " --output o.obj --no-cache --set stages.load.allow_multiple_components=true");
+  EXPECT_EQ(full.status, 65) << full.err;
+  EXPECT_NE(full.err.find("error: stage frame_field failed: build_reference_frame: mesh has 2 connected components"),
+            std::string::npos) << full.err;
 }
 
 TEST_F(CliTest, BadConfigExit78NamesThePath) {
@@ -308,6 +314,45 @@ TEST_F(CliTest, TwoConcurrentProcessesOnOneCacheDir) {
   EXPECT_EQ(entries, 3);
   CliRun r = rsp("--input " + quote(spot()) + " --cache-dir shared --output c.obj --set stages.load.degenerate_area_relative=1e-13");
   EXPECT_NE(r.err.find("(cached)"), std::string::npos) << r.err;
+}
+
+// The bundled example runs every stage of the product pipeline; debug OBJs are printed and exist.
+TEST_F(CliTest, ExampleConfigRunsEveryStageAndPrintsDebugObjs) {
+  const std::string example = quote(std::string(RSP_SOURCE_DIR) + "/examples/spot.json");
+  CliRun r = rsp(example + " --output o.obj --cache-dir c --set stages.features.write_debug_obj=true"
+                 " --set stages.frame_field.write_debug_obj=true");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::smatch m;
+  for (const char* stage : {"load", "features", "frame_field"}) {
+    std::regex line(std::string("\\n") + stage + " +[0-9.]+ s  \\(computed\\)  [^\\n]+");
+    EXPECT_TRUE(std::regex_search(r.err, m, line)) << stage << "\n" << r.err;
+  }
+  EXPECT_NE(r.err.find(" sharp edges ("), std::string::npos) << r.err;
+  EXPECT_TRUE(std::regex_search(r.err, m, std::regex("frame_field .*smooth, ([0-9]+) cone\\(s\\)"))) << r.err;
+  std::regex debug("debug OBJ: (" + at("c") + "/(features|frame_field)/[0-9a-f]{64}/[a-z_]+\\.obj)");
+  int debug_files = 0;
+  for (auto it = std::sregex_iterator(r.err.begin(), r.err.end(), debug); it != std::sregex_iterator(); ++it) {
+    EXPECT_TRUE(fs::exists((*it)[1].str())) << (*it)[1];
+    ++debug_files;
+  }
+  EXPECT_EQ(debug_files, 2) << r.err;
+  EXPECT_NE(r.err.find("output    written to " + at("o.obj") + " (mesh of stage features)"), std::string::npos)
+      << r.err;
+  Json report = Json::parse(slurp(at("o.report.json")));
+  EXPECT_EQ(report["output_stage"], "features");
+  ASSERT_EQ(report["stages"].size(), 3u);
+  EXPECT_EQ(report["stages"][2]["stage"], "frame_field");
+  EXPECT_EQ(report["stages"][2]["summary"]["index_sum"], 2.0);  // spot: genus 0
+
+  CliRun until = rsp(example + " --output o2.obj --cache-dir c --until features");
+  ASSERT_EQ(until.status, 0) << until.err;
+  EXPECT_NE(until.err.find("stopped after features (--until); no output written"), std::string::npos) << until.err;
+  EXPECT_EQ(until.err.find("frame_field  "), std::string::npos) << until.err;
+  EXPECT_FALSE(fs::exists(at("o2.obj")));
+
+  CliRun bad = rsp(example + " --output o3.obj --set stages.frame_field.mode=smoth");
+  EXPECT_EQ(bad.status, 78) << bad.err;
+  EXPECT_NE(bad.err.find("did you mean \"smooth\"?"), std::string::npos) << bad.err;
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "core/mesh_io.h"
 #include "pipeline/cache.h"
 #include "pipeline/config.h"
+#include "pipeline/load_adapter.h"
 #include "pipeline/mesh_artifact.h"
 #include "pipeline/product.h"
 #include "pipeline/runner.h"
@@ -31,7 +32,9 @@ namespace fs = std::filesystem;
 class CacheTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    registry = pipeline::product_registry();
+    // Runner mechanics on a two-stage pipeline (load + the test stage); the product stages after
+    // load are covered by product_stages_test.cpp.
+    pipeline::register_load_stage(registry);
     tu::register_scale_stage(registry);
     core::set_log_level(core::LogLevel::quiet);
   }

@@ -157,19 +157,6 @@ TEST(FrameFieldStage, SmoothingStepsKeepAlignmentAndTopology) {
   EXPECT_EQ(r.ff.cones.size(), 8u);
 }
 
-TEST(FrameFieldStage, UnimplementedModesAreRejected) {
-  const FeatureMesh fm = detect_features(core::make_icosphere(1), {});
-  FrameFieldOptions opt;
-  opt.mode = FrameFieldMode::curvature;
-  try {
-    compute_frame_field(fm, opt);
-    FAIL() << "expected an error";
-  } catch (const core::Error& e) {
-    EXPECT_EQ(e.code(), core::ErrorCode::bad_config);
-    EXPECT_NE(std::string(e.what()).find("'curvature' is not implemented"), std::string::npos) << e.what();
-  }
-}
-
 TEST(FrameFieldStage, ObjHasTwoSegmentsPerFaceAndTheCones) {
   const Result r = run(core::make_cube(2));
   const std::string path = ::testing::TempDir() + "rsp_frame.obj";

@@ -1,0 +1,134 @@
+#include "pipeline/features_adapter.h"
+
+#include <filesystem>
+#include <sstream>
+
+#include "core/hash.h"
+#include "core/log.h"
+#include "pipeline/config.h"
+#include "pipeline/feature_mesh_artifact.h"
+#include "pipeline/mesh_artifact.h"
+
+namespace rsp::pipeline {
+namespace fs = std::filesystem;
+using core::Error;
+using core::ErrorCode;
+using stages::FeaturesOptions;
+using O = FeaturesStageOptions;
+
+const OptionTable<FeaturesStageOptions>& features_options_table() {
+  static const auto table =
+      OptionTable<O>("features")
+          .number("sharp_angle_deg", &FeaturesOptions::sharp_angle_deg,
+                  "An interior edge is sharp if its dihedral angle (between face normals, 0 = flat) exceeds "
+                  "this; 180 disables detection.",
+                  Range::between(0.0, 180.0))
+          .number("corner_turn_angle_deg", &FeaturesOptions::corner_turn_angle_deg,
+                  "A curve vertex where the curve turns by more than this (degrees) is a feature corner.",
+                  Range::between(0.0, 180.0))
+          .number("min_curve_length", &FeaturesOptions::min_curve_length,
+                  "Drop non-boundary curves shorter than this fraction of the bounding-box diagonal (0 keeps all).",
+                  Range::at_least(0.0))
+          .number("min_feature_length", &FeaturesOptions::min_feature_length,
+                  "Noise filter: drop a connected network of sharp edges shorter than this fraction of the "
+                  "bounding-box diagonal (0 keeps all).",
+                  Range::at_least(0.0))
+          .number("max_feature_noise", &FeaturesOptions::max_feature_noise,
+                  "Noise filter: drop a sharp-edge network whose surrounding band has a larger fraction of "
+                  "noisy edges (1 keeps all).",
+                  Range::between(0.0, 1.0))
+          .number("noise_angle_fraction", &FeaturesOptions::noise_angle_fraction,
+                  "Noise filter: a band edge is noisy if its dihedral angle exceeds this fraction of "
+                  "sharp_angle_deg.",
+                  Range::between(0.0, 1.0))
+          .integer_pairs("user_feature_edges", &FeaturesOptions::user_feature_edges,
+                         "Extra constrained edges as vertex-id pairs of the loaded mesh, e.g. [[0, 1], [1, 2]].",
+                         Range::at_least(0))
+          .path("feature_edges_file", &FeaturesOptions::feature_edges_file,
+                "File of extra feature edges: lines \"i j\" (0-based) and/or OBJ \"l\" polylines; \"\" for none.")
+          .boolean("refine", &FeaturesOptions::refine,
+                   "Split triangles / edges so that no triangle has two constrained edges and no free edge "
+                   "joins two curves.")
+          .boolean("write_debug_obj", &O::write_debug_obj,
+                   "Also store features.obj (mesh, curves as l lines, corners as p records, user units) in "
+                   "the cache entry; its path is printed.");
+  return table;
+}
+
+namespace {
+
+std::string describe_features(const Json& s) {
+  if (!s.contains("curves")) return "";
+  std::ostringstream os;
+  os << s.value("sharp_edges", 0) << " sharp edges (" << s.value("sharp_edges_kept", 0) << " kept), "
+     << s.value("curves", 0) << " curve(s), " << s.value("corners", 0) << " corner(s), "
+     << s.value("dropped_curves", 0) << " dropped curve(s), " << s.value("splits", 0) << " split(s); "
+     << s.value("vertices", 0) << " vertices, " << s.value("faces", 0) << " triangles";
+  return os.str();
+}
+
+}  // namespace
+
+void register_features_stage(StageRegistry& registry) {
+  registry.add_codec(feature_mesh_artifact_codec());
+  StageDef s;
+  s.name = "features";
+  s.version = 1;
+  s.options = &features_options_table();
+  s.inputs = {"load"};
+  s.output = kFeatureMeshArtifactType;
+  s.doc = "Detect sharp edges (dihedral angle), boundary and user edges, feature curves and corners; refine the "
+          "mesh so the alignment constraints are compatible.";
+  // A feature edge file is an input: its content is part of the key.
+  s.external_key = [](const Config& config) {
+    const std::string file = config.stage_options("features").value("feature_edges_file", "");
+    if (file.empty()) return Json::object();
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) {
+      throw Error(ErrorCode::missing_input, "cannot open feature edge file '" + file + "'");
+    }
+    return Json{{"feature_edges_sha256", core::sha256_file_hex(file)}};
+  };
+  s.run = [](StageContext& ctx) -> ArtifactPtr {
+    const FeaturesStageOptions options = features_options_table().to_struct(ctx.options);
+    const auto& in = artifact_value<MeshArtifact>(ctx.inputs.at(0), "load");
+    stages::FeaturesReport r;
+    FeatureMeshArtifact out;
+    out.features = stages::detect_features(in.mesh, options, &r);
+    out.transform = in.transform;
+    ctx.summary = {{"sharp_edges", r.num_sharp_edges},
+                   {"sharp_edges_kept", r.num_sharp_edges_kept},
+                   {"sharp_edges_dropped", r.num_sharp_edges_dropped},
+                   {"sharp_networks", r.num_sharp_networks},
+                   {"networks_kept", r.num_networks_kept},
+                   {"networks_dropped_short", r.num_networks_dropped_short},
+                   {"networks_dropped_noisy", r.num_networks_dropped_noisy},
+                   {"boundary_edges", r.num_boundary_edges},
+                   {"user_edges", r.num_user_edges},
+                   {"constrained_edges", r.num_constrained_edges},
+                   {"curves", r.num_curves},
+                   {"corners", r.num_feature_corners},
+                   {"dropped_curves", r.num_dropped_curves},
+                   {"dropped_curve_edges", r.num_dropped_edges},
+                   {"barycentre_splits", r.num_barycentre_splits},
+                   {"midpoint_splits", r.num_midpoint_splits},
+                   {"splits", r.num_barycentre_splits + r.num_midpoint_splits},
+                   {"input_vertices", r.num_input_vertices},
+                   {"input_faces", r.num_input_faces},
+                   {"vertices", r.num_output_vertices},
+                   {"faces", r.num_output_faces}};
+    if (options.write_debug_obj) {
+      if (ctx.config.cache.enabled) {
+        out.write_debug_obj = true;
+        ctx.summary["debug_obj"] = kFeaturesDebugObj;  // file name inside the cache entry
+      } else {
+        core::log_warn("features: write_debug_obj needs the cache (the OBJ goes into the cache entry); not written");
+      }
+    }
+    return make_artifact(std::move(out));
+  };
+  s.describe = describe_features;
+  registry.add_stage(std::move(s));
+}
+
+}  // namespace rsp::pipeline

@@ -1,0 +1,434 @@
+// Greedy MIQ-style rounding (QUANTIZE_EXTRACT.md 3.1, 6.3 "Q-baseline"): integer set = cone
+// coordinates, feature/boundary iso-values and cut translations; after each rounded batch the
+// seamless map is re-solved in the reduced variables (cotan least squares to the scaled map).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/geometry.h"
+#include "core/log.h"
+#include "core/sparse_solver.h"
+#include "core/variable_reducer.h"
+#include "quantize/disk_charts.h"
+#include "core/exact_predicates.h"
+#include "quantize/grid_math.h"
+#include "quantize/igm_assemble.h"
+#include "quantize/quantize.h"
+
+namespace rsp::quantize {
+
+using core::HalfedgeMesh;
+using core::VariableReducer;
+using Eigen::Vector2d;
+using Term = VariableReducer::Term;
+
+namespace {
+
+struct IntegerFunctional {
+  std::vector<Term> terms;
+  int priority_class = 0;  // rounding order: 0 cones, 1 cut nodes, 2 feature iso-values, 3 cut translations
+};
+
+struct Problem {
+  const SeamlessMap* map = nullptr;
+  HalfedgeMesh topo;
+  DiskCharts charts;
+  std::vector<double> weight;     // #H cotan weight of the halfedge
+  std::vector<int> feature_axis;  // #E: constant coordinate (0 u, 1 v) in chart(face(h0)); -1 none
+  int num_cones = 0;
+};
+
+int var(int dv, int k) { return 2 * dv + k; }
+
+Problem make_problem(const SeamlessMap& map) {
+  Problem p;
+  p.map = &map;
+  p.topo = HalfedgeMesh(map.mesh.triangles, map.mesh.num_vertices());
+  p.charts = build_disk_charts(map, p.topo);
+  const core::Geometry geo = core::compute_geometry(map.mesh, p.topo);
+  p.weight = geo.halfedge_cot_weight;
+  for (double& w : p.weight)
+    if (!std::isfinite(w)) w = 0.0;
+    else w = std::clamp(w, -1e6, 1e6);
+  const int ne = p.topo.num_edges();
+  p.feature_axis.assign(ne, -1);
+  const auto& uv = p.charts.corner_uv;
+  for (int e = 0; e < ne; ++e) {
+    if (!map.edge_feature[e] && !p.topo.is_boundary_edge(e)) continue;
+    const int h0 = p.topo.edge_h0(e);
+    const Vector2d d = uv[HalfedgeMesh::next(h0)] - uv[h0];
+    const int k = std::abs(d.x()) <= std::abs(d.y()) ? 0 : 1;
+    if (std::abs(d[k]) > 1e-6 * d.norm() + 1e-12 * std::max(1.0, p.charts.uv_extent)) {
+      std::ostringstream os;
+      os << "quantize: " << (map.edge_feature[e] ? "feature" : "boundary") << " edge " << e << " (vertices "
+         << p.topo.from(h0) << ", " << p.topo.to(h0) << ") is not aligned with an iso-line of the seamless map"
+         << " (uv direction " << d.x() << ", " << d.y() << ")";
+      throw core::Error(core::ErrorCode::bad_input_data, os.str());
+    }
+    p.feature_axis[e] = k;
+  }
+  for (int v = 0; v < map.mesh.num_vertices(); ++v) p.num_cones += map.vertex_index_quarters[v] != 0;
+  return p;
+}
+
+struct AttemptResult {
+  bool valid = false;
+  std::string outcome;
+  IntegerGridMap igm;
+  IgmValidity validity;
+  int solves = 0;
+  int num_integer = 0;
+  int non_positive_before_stiffening = -1;
+  int stiffening_iterations = 0;
+  int parity_fixes = 0;
+};
+
+AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt) {
+  AttemptResult res;
+  const auto& topo = p.topo;
+  const auto& ch = p.charts;
+  const auto& dv = ch.corner_disk_vertex;
+  const int ndv = ch.num_disk_vertices, n = 2 * ndv, ne = topo.num_edges(), nh = topo.num_halfedges();
+  VariableReducer red(n);
+
+  // Hard linear constraints: rotational seamlessness across cuts (4.4 form A) and alignment.
+  for (int e = 0; e < ne; ++e) {
+    if (!ch.edge_cut[e]) continue;
+    const int h0 = topo.edge_h0(e), h1 = topo.edge_h1(e);
+    const int a0 = dv[h0], b0 = dv[HalfedgeMesh::next(h0)], b1 = dv[h1], a1 = dv[HalfedgeMesh::next(h1)];
+    const Eigen::Matrix2d rm = rotation_matrix_quarters(ch.edge_rotation[e]);
+    for (int k = 0; k < 2; ++k) {
+      std::vector<Term> row = {{var(b1, k), 1.0}, {var(a1, k), -1.0}};
+      for (int j = 0; j < 2; ++j)
+        if (rm(k, j) != 0.0) {
+          row.push_back({var(b0, j), -rm(k, j)});
+          row.push_back({var(a0, j), rm(k, j)});
+        }
+      red.add_equality(row, 0.0, e);
+    }
+  }
+  for (int e = 0; e < ne; ++e) {
+    const int k = p.feature_axis[e];
+    if (k < 0) continue;
+    const int h0 = topo.edge_h0(e);
+    red.add_equality({{var(dv[HalfedgeMesh::next(h0)], k), 1.0}, {var(dv[h0], k), -1.0}}, 0.0, e);
+  }
+
+  // Integer set.
+  std::vector<IntegerFunctional> ints;
+  for (int v = 0; v < topo.num_vertices(); ++v) {
+    if (p.map->vertex_index_quarters[v] == 0 || topo.is_isolated_vertex(v)) continue;
+    const int c = *topo.vertex_corners_begin(v);
+    for (int k = 0; k < 2; ++k) ints.push_back({{{var(dv[c], k), 1.0}}, 0});
+  }
+  // Cut-graph nodes (branch points, cut ends on the boundary) on integer points, so that every arc
+  // translation follows from integer end points and no half-integer conflicts arise (3.2, 4.3).
+  std::vector<int> cut_degree(topo.num_vertices(), 0);
+  for (int e = 0; e < ne; ++e)
+    if (ch.edge_cut[e]) ++cut_degree[topo.from(topo.edge_h0(e))], ++cut_degree[topo.to(topo.edge_h0(e))];
+  for (int v = 0; v < topo.num_vertices() && opt.round_cut_nodes; ++v) {
+    if (p.map->vertex_index_quarters[v] != 0) continue;
+    if (!(cut_degree[v] >= 3 || (cut_degree[v] >= 1 && topo.is_boundary_vertex(v)))) continue;
+    // first copy only: the other copies follow through the (integer) arc translations; rounding
+    // them independently could force a leaf cone onto a half-integer fixed point
+    const int c = *topo.vertex_corners_begin(v);
+    for (int k = 0; k < 2; ++k) ints.push_back({{{var(dv[c], k), 1.0}}, 1});
+  }
+  for (int e = 0; e < ne; ++e)
+    if (p.feature_axis[e] >= 0) ints.push_back({{{var(dv[topo.edge_h0(e)], p.feature_axis[e]), 1.0}}, 2});
+  for (int e = 0; e < ne; ++e) {
+    if (!ch.edge_cut[e]) continue;
+    const int h0 = topo.edge_h0(e), h1 = topo.edge_h1(e);
+    const int a0 = dv[h0], a1 = dv[HalfedgeMesh::next(h1)];
+    const Eigen::Matrix2d rm = rotation_matrix_quarters(ch.edge_rotation[e]);
+    for (int k = 0; k < 2; ++k) {
+      IntegerFunctional f{{{var(a1, k), 1.0}}, 3};
+      for (int j = 0; j < 2; ++j)
+        if (rm(k, j) != 0.0) f.terms.push_back({var(a0, j), -rm(k, j)});
+      ints.push_back(f);
+    }
+  }
+  res.num_integer = static_cast<int>(ints.size());
+
+  // Energy sum_h w_h |x_to - x_from - s d0_h|^2 + lambda |x - x0|^2 (gauge).
+  Eigen::VectorXd xref = Eigen::VectorXd::Zero(n), cnt = Eigen::VectorXd::Zero(ndv);
+  for (int h = 0; h < nh; ++h) {
+    xref.segment<2>(2 * dv[h]) += scale * ch.corner_uv[h];
+    cnt[dv[h]] += 1.0;
+  }
+  for (int i = 0; i < ndv; ++i) xref.segment<2>(2 * i) /= cnt[i];
+  core::SparseMatrix a(n, n);
+  Eigen::VectorXd b;
+  std::vector<double> face_factor(topo.num_faces(), 1.0);
+  auto assemble = [&]() {
+  std::vector<Eigen::Triplet<double>> trip;
+  b = Eigen::VectorXd::Zero(n);
+  double wsum = 0.0;
+  for (int h = 0; h < nh; ++h) {
+    const double w = p.weight[h] * face_factor[HalfedgeMesh::face(h)];
+    wsum += std::abs(w);
+    const int i = dv[h], j = dv[HalfedgeMesh::next(h)];
+    const Vector2d g = scale * (ch.corner_uv[HalfedgeMesh::next(h)] - ch.corner_uv[h]);
+    for (int k = 0; k < 2; ++k) {
+      trip.emplace_back(var(i, k), var(i, k), w);
+      trip.emplace_back(var(j, k), var(j, k), w);
+      trip.emplace_back(var(i, k), var(j, k), -w);
+      trip.emplace_back(var(j, k), var(i, k), -w);
+      b[var(j, k)] += w * g[k];
+      b[var(i, k)] -= w * g[k];
+    }
+  }
+  const double lambda = 1e-9 * std::max(1e-300, wsum / std::max(1, n));
+  for (int i = 0; i < n; ++i) trip.emplace_back(i, i, lambda);
+  b += lambda * xref;
+  a.setFromTriplets(trip.begin(), trip.end());
+  };
+  assemble();
+
+  Eigen::VectorXd x;
+  auto solve = [&]() {
+    core::SparseMatrix t;
+    Eigen::VectorXd x0;
+    red.build(t, x0);
+    const core::SparseMatrix h = core::SparseMatrix(t.transpose()) * a * t;
+    const Eigen::VectorXd rhs = t.transpose() * (b - a * x0);
+    core::SparseSolver solver(core::SolverKind::spd);
+    solver.compute(h);
+    x = t * solver.solve(rhs) + x0;
+    ++res.solves;
+  };
+  auto value = [&](const IntegerFunctional& f) {
+    double s = 0.0;
+    for (const auto& [i, c] : f.terms) s += c * x[i];
+    return s;
+  };
+  auto reduced_in = [&](const VariableReducer& rd, const IntegerFunctional& f, double* constant) {
+    std::vector<Term> acc;
+    *constant = 0.0;
+    for (const auto& [i, c] : f.terms) {
+      double ci = 0.0;
+      const std::vector<Term> ex = rd.expression(i, &ci);
+      acc = core::axpy_terms(acc, c, ex, 1e-13);
+      *constant += c * ci;
+    }
+    return acc;
+  };
+  auto reduced = [&](const IntegerFunctional& f, double* constant) { return reduced_in(red, f, constant); };
+  // Parity guard: rounding f to k must not force another open integer onto a non-integer value
+  // (e.g. a cone onto a half-integer holonomy fixed point, 2.5). Tries k, then the other neighbours.
+  auto creates_conflict = [&](const IntegerFunctional& f, double k, const std::vector<int>& open_ids) {
+    VariableReducer trial = red;
+    if (trial.add_equality(f.terms, k, -1).status == core::RowStatus::inconsistent) return true;
+    for (const int j : open_ids) {
+      double c = 0.0;
+      if (reduced_in(trial, ints[j], &c).empty() && std::abs(c - std::round(c)) > opt.integer_tolerance) return true;
+    }
+    return false;
+  };
+
+  solve();
+  std::vector<int> remaining(ints.size());
+  for (size_t i = 0; i < ints.size(); ++i) remaining[i] = static_cast<int>(i);
+  while (true) {
+    std::vector<int> open;
+    for (const int i : remaining) {
+      double c = 0.0;
+      if (reduced(ints[i], &c).empty()) {
+        if (std::abs(c - std::round(c)) > opt.integer_tolerance) {
+          std::ostringstream os;
+          const char* kinds[4] = {"cone coordinate", "cut-node coordinate", "feature iso-value", "cut translation"};
+          os << "integer conflict: a " << kinds[ints[i].priority_class]
+             << " is forced to " << c << " by the integers already fixed";
+          res.outcome = os.str();
+          return res;
+        }
+        continue;
+      }
+      open.push_back(i);
+    }
+    if (open.empty()) break;
+    int cls = 4;
+    for (const int i : open) cls = std::min(cls, ints[i].priority_class);
+    std::vector<std::pair<double, int>> cand;
+    for (const int i : open)
+      if (ints[i].priority_class == cls) {
+        const double v = value(ints[i]);
+        cand.push_back({std::abs(v - std::round(v)), i});
+      }
+    std::sort(cand.begin(), cand.end());
+    double cum = 0.0;
+    const size_t min_batch = static_cast<size_t>(std::ceil(opt.min_batch_fraction * cand.size()));
+    for (size_t k = 0; k < cand.size(); ++k) {
+      if (k >= std::max<size_t>(1, min_batch) && cum + cand[k].first > opt.multiple_rounding_threshold) break;
+      cum += cand[k].first;
+      const IntegerFunctional& f = ints[cand[k].second];
+      const double v = value(f);
+      double target = std::round(v);
+      if (f.priority_class <= opt.parity_guard_max_class) {
+        const double other = v >= target ? target + 1 : target - 1;
+        const double tries[4] = {target, other, 2 * target - other, 2 * other - target};
+        for (const double t : tries)
+          if (!creates_conflict(f, t, open)) {
+            target = t;
+            break;
+          }
+        if (target != std::round(v)) ++res.parity_fixes;
+      }
+      const core::RowResult rr = red.add_equality(f.terms, target, -1);
+      if (rr.status == core::RowStatus::inconsistent) {
+        res.outcome = "integer conflict while rounding a batch";
+        return res;
+      }
+    }
+    remaining = open;
+    solve();
+  }
+
+  // MIQ stiffening (3.1): integers stay fixed, non-positive faces and their neighbours get stiffer.
+  auto non_positive_faces = [&]() {
+    std::vector<int> bad;
+    for (int f = 0; f < topo.num_faces(); ++f)
+      if (core::orient2d_sign(x.segment<2>(2 * dv[3 * f]), x.segment<2>(2 * dv[3 * f + 1]), x.segment<2>(2 * dv[3 * f + 2])) <= 0)
+        bad.push_back(f);
+    return bad;
+  };
+  std::vector<int> bad = non_positive_faces();
+  res.non_positive_before_stiffening = static_cast<int>(bad.size());
+  for (int it = 0; it < opt.stiffening_iterations && !bad.empty(); ++it) {
+    for (const int f : bad) {
+      face_factor[f] *= opt.stiffening_factor;
+      for (int c = 0; c < 3; ++c) {
+        const int t = topo.twin(3 * f + c);
+        if (t >= 0) face_factor[HalfedgeMesh::face(t)] *= std::sqrt(opt.stiffening_factor);
+      }
+    }
+    assemble();
+    solve();
+    ++res.stiffening_iterations;
+    bad = non_positive_faces();
+  }
+
+  std::vector<Vector2d> uv(nh);
+  for (int h = 0; h < nh; ++h) uv[h] = x.segment<2>(2 * dv[h]);
+  try {
+    res.igm = assemble_integer_grid_map(p.map->mesh, topo, uv, ch.edge_rotation, p.map->edge_feature,
+                                        p.map->vertex_index_quarters, opt.integer_tolerance);
+  } catch (const core::Error& err) {
+    res.outcome = std::string("rounded solution is not integral: ") + err.what();
+    return res;
+  }
+  res.validity = check_integer_grid_map(res.igm);
+  res.valid = res.validity.valid;
+  if (res.valid) {
+    res.outcome = "valid";
+  } else {
+    std::ostringstream os;
+    os << res.validity.summary() << " invalid after rounding: " << res.validity.num_non_positive_faces << " non-positive faces ("
+       << res.validity.num_negative_faces << " flipped)";
+    if (res.validity.num_inexact_transitions + res.validity.num_non_integer_cones +
+            res.validity.num_non_integer_features + res.validity.num_unaligned_features >
+        0)
+      os << "; " << res.validity.summary();
+    res.outcome = os.str();
+  }
+  return res;
+}
+
+}  // namespace
+
+double uv_scale_for_target(const SeamlessMap& map, const QuantizeOptions& opt, double* target_quads) {
+  double uv_area = 0.0, area3 = 0.0;
+  const int nf = map.mesh.num_faces();
+  if (static_cast<int>(map.corner_uv.size()) != 3 * nf)
+    throw core::Error(core::ErrorCode::bad_input_data, "seamless map corner_uv must have 3 #F entries");
+  for (int f = 0; f < nf; ++f) {
+    const Vector2d d1 = map.corner_uv[3 * f + 1] - map.corner_uv[3 * f], d2 = map.corner_uv[3 * f + 2] - map.corner_uv[3 * f];
+    uv_area += 0.5 * std::abs(d1.x() * d2.y() - d1.y() * d2.x());
+    const core::Vec3 p0 = map.mesh.vertices.row(map.mesh.triangles(f, 0));
+    const core::Vec3 p1 = map.mesh.vertices.row(map.mesh.triangles(f, 1));
+    const core::Vec3 p2 = map.mesh.vertices.row(map.mesh.triangles(f, 2));
+    area3 += 0.5 * (p1 - p0).cross(p2 - p0).norm();
+  }
+  if (!(uv_area > 0.0)) throw core::Error(core::ErrorCode::bad_input_data, "seamless map has zero uv area");
+  double quads = 0.0;
+  if (opt.uv_scale > 0.0) {
+    if (target_quads) *target_quads = opt.uv_scale * opt.uv_scale * uv_area;
+    return opt.uv_scale;
+  }
+  if (opt.target_faces > 0.0) {
+    quads = opt.target_faces;
+  } else if (opt.target_edge_length > 0.0) {
+    quads = area3 / (opt.target_edge_length * opt.target_edge_length);  // quad area = edge length^2
+  } else {
+    throw core::Error(core::ErrorCode::bad_config,
+                      "quantize: set one of uv_scale, target_faces or target_edge_length (all are 0)");
+  }
+  if (target_quads) *target_quads = quads;
+  return std::sqrt(quads / uv_area);
+}
+
+QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (opt.max_scale_steps < 0 || !(opt.multiple_rounding_threshold >= 0.0) || !(opt.integer_tolerance > 0.0))
+    throw core::Error(core::ErrorCode::bad_config, "quantize: invalid options (negative steps or tolerances)");
+  QuantizeResult out;
+  QuantizeReport& rep = out.report;
+  rep.initial_scale = uv_scale_for_target(map, opt, &rep.target_quads);
+  const Problem prob = make_problem(map);
+  rep.num_cones = prob.num_cones;
+  rep.num_cut_edges = prob.charts.num_cut_edges;
+  rep.input_seam_residual = prob.charts.max_seam_residual;
+  for (int f = 0; f < map.mesh.num_faces(); ++f)
+    rep.flips_before += core::orient2d_sign(map.corner_uv[3 * f], map.corner_uv[3 * f + 1], map.corner_uv[3 * f + 2]) <= 0;
+  {
+    std::ostringstream os;
+    os << "quantize: target " << rep.target_quads << " quads, uv scale " << rep.initial_scale << ", "
+       << rep.num_cones << " cones, " << rep.num_cut_edges << " cut edges, " << rep.flips_before
+       << " non-positive input triangles, seam residual " << rep.input_seam_residual;
+    core::log_info(os.str());
+  }
+  for (int step = 0; step <= opt.max_scale_steps; ++step) {
+    const double scale = rep.initial_scale * std::pow(std::sqrt(2.0), step);
+    const auto ta = std::chrono::steady_clock::now();
+    AttemptResult ar = attempt(prob, scale, opt);
+    QuantizeAttempt qa;
+    qa.scale = scale;
+    qa.valid = ar.valid;
+    qa.outcome = ar.outcome;
+    qa.num_non_positive_faces = ar.igm.corner_uv.empty() ? -1 : ar.validity.num_non_positive_faces;
+    qa.expected_quads = ar.validity.expected_quads;
+    qa.num_non_positive_before_stiffening = ar.non_positive_before_stiffening;
+    rep.attempts.push_back(qa);
+    {
+      std::ostringstream os;
+      os << "quantize: scale " << scale << " (step " << step << "): " << ar.outcome << ", "
+         << ar.validity.expected_quads << " quads, " << ar.solves << " solves (" << ar.stiffening_iterations
+         << " stiffening, " << ar.non_positive_before_stiffening << " non-positive before, " << ar.parity_fixes
+         << " parity re-roundings), "
+         << std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count() << " s";
+      core::log_info(os.str());
+    }
+    if (ar.valid) {
+      out.igm = std::move(ar.igm);
+      out.validity = ar.validity;
+      rep.final_scale = scale;
+      rep.scale_steps = step;
+      rep.expected_quads = ar.validity.expected_quads;
+      rep.num_integer_variables = ar.num_integer;
+      rep.num_rounding_solves = ar.solves;
+      rep.num_stiffening_iterations = ar.stiffening_iterations;
+      rep.flips_after = ar.validity.num_non_positive_faces;
+      rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return out;
+    }
+  }
+  std::ostringstream os;
+  os << "quantize: no valid integer-grid map after " << opt.max_scale_steps + 1 << " scales (target "
+     << rep.target_quads << " quads):";
+  for (const auto& a : rep.attempts) os << " [scale " << a.scale << ": " << a.outcome << "]";
+  throw core::Error(core::ErrorCode::stage_failed, os.str());
+}
+
+}  // namespace rsp::quantize

@@ -1,0 +1,76 @@
+// Stage `quantize`: seamless map -> integer-grid map at the requested quad size
+// (design/QUANTIZE_EXTRACT.md 3.1, 6.3; issue 5).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "quantize/igm_validity.h"
+#include "quantize/integer_grid_map.h"
+#include "quantize/seamless_map.h"
+
+namespace rsp::quantize {
+
+struct QuantizeOptions {
+  double target_faces = 0.0;        // approximate quad count (used when > 0)
+  double target_edge_length = 0.0;  // quad edge length in SeamlessMap::mesh units (used when > 0
+                                    // and target_faces is 0)
+  double uv_scale = 0.0;            // explicit uv scale; overrides both targets when > 0
+  int max_scale_steps = 8;          // grow the scale by sqrt(2) at most this many times
+  double multiple_rounding_threshold = 0.5;  // greedy: round together while the summed residue
+                                             // stays below this (CoMISo's default, 3.1)
+  double min_batch_fraction = 0.1;  // greedy: round at least this fraction of the open integers of
+                                    // the current class per solve (fewer re-solves on big inputs)
+  int stiffening_iterations = 8;    // MIQ stiffening (3.1): re-solve with the integers fixed and the
+                                    // weights of non-positive faces and their neighbours raised
+  double stiffening_factor = 4.0;   // weight multiplier per stiffening iteration
+  bool round_cut_nodes = false;     // also put cut branch points on integer points (more constrained,
+                                    // avoids parity conflicts without the guard; off by default)
+  int parity_guard_max_class = -1;  // check rounding of cones (0), cut nodes (1), features (2) for
+                                    // parity conflicts (reducer copy per candidate: O(#integers) each,
+                                    // too slow above ~1k faces); -1 disables the guard
+  double integer_tolerance = 1e-6;  // max distance to an integer accepted before snapping
+};
+
+struct QuantizeAttempt {
+  double scale = 0.0;
+  bool valid = false;
+  std::string outcome;              // "valid", or why the attempt failed
+  int num_non_positive_faces = -1;  // after rounding and stiffening (-1: not reached)
+  int num_non_positive_before_stiffening = -1;
+  long long expected_quads = 0;
+};
+
+struct QuantizeReport {
+  std::string method = "greedy_rounding";
+  double target_quads = 0.0;        // quad count the initial scale aims at
+  double initial_scale = 0.0;
+  double final_scale = 0.0;
+  int scale_steps = 0;              // sqrt(2) growth steps used
+  long long expected_quads = 0;     // sum of uv areas of the result
+  int num_cones = 0;
+  int num_cut_edges = 0;
+  int num_integer_variables = 0;    // cone coordinates + feature iso-values + cut translations
+  int num_rounding_solves = 0;      // linear solves in the final attempt
+  int num_stiffening_iterations = 0; // in the final attempt
+  int flips_before = 0;             // non-positive input triangles (exact)
+  int flips_after = 0;
+  double input_seam_residual = 0.0;
+  double seconds = 0.0;
+  std::vector<QuantizeAttempt> attempts;
+};
+
+struct QuantizeResult {
+  IntegerGridMap igm;
+  QuantizeReport report;
+  IgmValidity validity;
+};
+
+// uv scale for the target: sqrt(target_quads / uv area), target_quads = target_faces or
+// mesh area / target_edge_length^2. Throws Error(bad_config) when no target is set.
+double uv_scale_for_target(const SeamlessMap& map, const QuantizeOptions& options, double* target_quads = nullptr);
+
+// Greedy MIQ-style rounding with re-solves, growing the scale until the IGM is valid. Throws
+// Error(stage_failed) when no attempt gives a valid map (the message lists the attempts).
+QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptions& options);
+
+}  // namespace rsp::quantize

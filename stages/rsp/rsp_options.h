@@ -1,0 +1,79 @@
+// Options, extra per-element inputs and result of the `rsp` stage (paper 4.1, 5.1; RSP_MATH 3-5).
+#pragma once
+#include <string>
+#include <vector>
+
+namespace rsp::stages {
+
+// How boundary edges enter the solve (paper 5.1.3, RSP_MATH 3.3). Interior constrained (feature)
+// edges are always aligned: no residual row, theta fixed on their two faces.
+enum class RspBoundaryMode {
+  aligned,     // constrained boundary edges: no residual row, theta = 0 on their faces (default)
+  one_sided,   // every boundary edge gets the one-sided row G_e = P_h0; theta free on boundary faces
+  prescribed,  // aligned, plus prescribed_quantity = p at every boundary vertex
+};
+
+// Quantity prescribed at boundary vertices in RspBoundaryMode::prescribed (paper 5.1.3).
+enum class RspPrescribedQuantity {
+  u,          // log area factor
+  v,          // log aspect factor (vertex value = value in the first corner of its ring)
+  u_minus_v,  // log normal length
+  u_plus_v,   // log tangent length
+};
+
+struct RspOptions {
+  // Objective Phi: weighted sum of the terms below (paper 5.1.1, 5.1.2, 6.4.2, 6.6; RSP_MATH 5.1).
+  double distortion = 1.0;          // weight of 2[(1-w) sum A_i u_i^2 + w sum A_i v_i^2]
+  double distortion_weight = 0.5;   // w in [0,1]: 0 area-preserving, 0.5 isometric, 1 conformal
+  double alignment = 0.0;           // weight of sum A_f theta_f^2 (stay close to the reference field)
+  double curvature = 0.0;           // weight of sum A_f theta_f^2 + sum A_i (v_i - v0_i)^2 (needs RspTargets::aspect)
+  double chebyshev = 0.0;           // weight of sum A_f r_f^2, r_f = -2 u_f + log(e^{2v_f} + e^{-2v_f})
+  double regularizer = 1e-2;        // epsilon of eps v^T L_s v (corner-signed Dirichlet; 1e-4 suits chebyshev)
+  // Boundary handling.
+  RspBoundaryMode boundary_mode = RspBoundaryMode::aligned;        // see RspBoundaryMode
+  RspPrescribedQuantity prescribed_quantity = RspPrescribedQuantity::u;  // quantity for mode prescribed
+  double prescribed_value = 0.0;    // constant p when RspTargets::boundary_values is empty
+  // Newton-KKT (RSP_MATH 5.2-5.4).
+  double residual_tolerance = 1e-9;  // converged when max|G| and max|A x - b| are below this ...
+  double gradient_tolerance = 1e-9;  // ... and ||grad L||_inf < this * max(1, ||grad Phi||_inf)
+  int max_iterations = 200;          // Newton iteration cap (authors' itmax)
+  double proximal = 1e-8;            // delta of the proximal term delta diag(A_i, A_i, A_f)
+  bool verbose = false;              // one line per iteration on stderr
+};
+
+// Per-element inputs some options need (empty when unused).
+struct RspTargets {
+  std::vector<double> aspect;          // #V: v0_i = 1/2 log|k1/k2| for the curvature objective
+  std::vector<double> boundary_values; // #V: p_i at boundary vertices (NaN = not prescribed)
+};
+
+struct RspIteration {
+  int iteration = 0;            // 1-based Newton step
+  double max_residual = 0;      // max |G_e| (and |A x - b|) after the step
+  double grad_lagrangian = 0;   // ||grad Phi + J^T lambda + A^T mu||_inf after the step
+  double kkt_residual = 0;      // ||r||_2, the merit of the step rule
+  double step = 0;              // accepted step size t
+  double objective = 0;         // Phi after the step
+  double seconds = 0;           // wall time since the solve started
+};
+
+struct RspSolution {
+  std::vector<double> u;        // #V log conformal factor
+  std::vector<double> v;        // #V log authalic factor (corner value s_c v_i)
+  std::vector<double> theta;    // #F rotation X0 -> X^theta
+  std::vector<RspIteration> log;
+  bool converged = false;
+  int iterations = 0;
+  double max_residual = 0;      // final max |G| (and linear rows)
+  double grad_lagrangian = 0;   // final ||grad L||_inf
+  double objective = 0;
+  int num_unknowns = 0;         // 2|V| + |F|
+  int num_residual_rows = 0;    // edges with an integrability row
+  int num_linear_rows = 0;      // fixed theta, prescribed values, gauge
+  int num_fixed_faces = 0;
+  bool gauge_u = false;         // constant u was fixed by a gauge (then mean_A u = 0)
+  std::string linear_solver;    // backend of core::SparseSolver
+  double seconds = 0;
+};
+
+}  // namespace rsp::stages

@@ -1,0 +1,381 @@
+#include "stages/rsp/rsp_solver.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/sparse_solver.h"
+#include "stages/rsp/rsp_integrability.h"
+#include "stages/rsp/rsp_objective.h"
+#include "stages/rsp/slot_matrix.h"
+
+namespace rsp::stages {
+namespace {
+
+using core::Error;
+using core::ErrorCode;
+using Eigen::VectorXd;
+
+struct LinearRow {
+  std::vector<std::pair<int, double>> coeffs;
+  double rhs = 0.0;
+};
+
+void check_options(const RspOptions& o) {
+  auto bad = [](const std::string& msg) { throw Error(ErrorCode::bad_config, "rsp: " + msg); };
+  if (!(o.distortion_weight >= 0.0 && o.distortion_weight <= 1.0))
+    bad("distortion_weight must lie in [0, 1], got " + std::to_string(o.distortion_weight));
+  if (o.distortion < 0 || o.alignment < 0 || o.curvature < 0 || o.chebyshev < 0 || o.regularizer < 0)
+    bad("objective weights (distortion, alignment, curvature, chebyshev, regularizer) must be >= 0");
+  if (!(o.residual_tolerance > 0) || !(o.gradient_tolerance > 0)) bad("tolerances must be > 0");
+  if (o.max_iterations < 1) bad("max_iterations must be >= 1, got " + std::to_string(o.max_iterations));
+  if (!(o.proximal >= 0)) bad("proximal must be >= 0");
+}
+
+double max_abs(const VectorXd& a) { return a.size() ? a.cwiseAbs().maxCoeff() : 0.0; }
+
+// Residual state of the KKT system at (x, lambda) (RSP_MATH 5.2).
+struct State {
+  VectorXd x, lambda;            // lambda = [lambda_G; mu_A]
+  VectorXd g_res, a_res, grad_phi, grad_l;
+  std::vector<double> jac;
+  double err = 0, max_res = 0, max_grad = 0, phi = 0;
+};
+
+class KktProblem {
+ public:
+  KktProblem(const IntegrabilitySystem& sys, const RspObjective& obj, const std::vector<LinearRow>& lin,
+             const std::vector<double>& prox_diag)
+      : sys_(sys), obj_(obj), lin_(lin), n_(sys.num_variables()), mg_(sys.num_rows()),
+        ma_(static_cast<int>(lin.size())), kkt_(n_ + mg_ + ma_, n_ + mg_ + ma_) {
+    // Fixed pattern of [H + delta M, J^T, A^T; J, 0, 0; A, 0, 0], registered once (RSP_MATH 10).
+    for (const auto& [r, c] : obj_.hessian_pattern()) kkt_.add(r, c);
+    prox_.assign(prox_diag.begin(), prox_diag.end());
+    for (int k = 0; k < n_; ++k) kkt_.add(k, k);
+    for (int r = 0; r < mg_; ++r)
+      for (int k = 0; k < IntegrabilitySystem::kJacSlotsPerRow; ++k) {
+        const int c = sys_.jac_column(r, k);
+        if (c < 0) continue;
+        kkt_.add(n_ + r, c);
+        kkt_.add(c, n_ + r);
+      }
+    for (int r = 0; r < mg_; ++r)
+      for (int k = 0; k < IntegrabilitySystem::kHessSlotsPerRow; ++k) {
+        const int a = sys_.hess_row(r, k), b = sys_.hess_col(r, k);
+        if (a < 0) continue;
+        kkt_.add(a, b);
+        if (a != b) kkt_.add(b, a);
+      }
+    for (int r = 0; r < ma_; ++r)
+      for (const auto& [c, v] : lin_[r].coeffs) {
+        kkt_.add(n_ + mg_ + r, c);
+        kkt_.add(c, n_ + mg_ + r);
+      }
+    kkt_.finalize();
+  }
+
+  int size() const { return n_ + mg_ + ma_; }
+
+  void evaluate(State& s) const {
+    sys_.evaluate(s.x, s.g_res, s.jac);
+    s.a_res.resize(ma_);
+    for (int r = 0; r < ma_; ++r) {
+      double v = -lin_[r].rhs;
+      for (const auto& [c, a] : lin_[r].coeffs) v += a * s.x[c];
+      s.a_res[r] = v;
+    }
+    obj_.gradient(s.x, s.grad_phi);
+    s.grad_l = s.grad_phi;
+    for (int r = 0; r < mg_; ++r) {
+      const double l = s.lambda[r];
+      if (l == 0.0) continue;
+      for (int k = 0; k < IntegrabilitySystem::kJacSlotsPerRow; ++k) {
+        const int c = sys_.jac_column(r, k);
+        if (c >= 0) s.grad_l[c] += l * s.jac[IntegrabilitySystem::kJacSlotsPerRow * r + k];
+      }
+    }
+    for (int r = 0; r < ma_; ++r)
+      for (const auto& [c, a] : lin_[r].coeffs) s.grad_l[c] += a * s.lambda[mg_ + r];
+    s.max_res = std::max(max_abs(s.g_res), max_abs(s.a_res));
+    s.max_grad = max_abs(s.grad_l);
+    s.err = std::sqrt(s.g_res.squaredNorm() + s.a_res.squaredNorm() + s.grad_l.squaredNorm());
+    s.phi = obj_.value(s.x);
+  }
+
+  // Refills the KKT values at state s (Hessian of the Lagrangian at (x, lambda_G)).
+  const core::SparseMatrix& assemble(const State& s) {
+    kkt_.set_zero();
+    int slot = 0;
+    obj_.hessian_values(s.x, hobj_);
+    for (double v : hobj_) kkt_.accumulate(slot++, v);
+    for (int k = 0; k < n_; ++k) kkt_.accumulate(slot++, prox_[k]);
+    for (int r = 0; r < mg_; ++r)
+      for (int k = 0; k < IntegrabilitySystem::kJacSlotsPerRow; ++k) {
+        if (sys_.jac_column(r, k) < 0) continue;
+        const double v = s.jac[IntegrabilitySystem::kJacSlotsPerRow * r + k];
+        kkt_.accumulate(slot++, v);
+        kkt_.accumulate(slot++, v);
+      }
+    sys_.hessian_values(s.x, s.lambda.head(mg_), hg_);
+    for (int r = 0; r < mg_; ++r)
+      for (int k = 0; k < IntegrabilitySystem::kHessSlotsPerRow; ++k) {
+        const int a = sys_.hess_row(r, k), b = sys_.hess_col(r, k);
+        if (a < 0) continue;
+        const double v = hg_[IntegrabilitySystem::kHessSlotsPerRow * r + k];
+        kkt_.accumulate(slot++, v);
+        if (a != b) kkt_.accumulate(slot++, v);
+      }
+    for (int r = 0; r < ma_; ++r)
+      for (const auto& [c, a] : lin_[r].coeffs) {
+        kkt_.accumulate(slot++, a);
+        kkt_.accumulate(slot++, a);
+      }
+    return kkt_.matrix();
+  }
+
+  VectorXd rhs(const State& s) const {
+    VectorXd b(size());
+    b << -s.grad_l, -s.g_res, -s.a_res;
+    return b;
+  }
+
+ private:
+  const IntegrabilitySystem& sys_;
+  const RspObjective& obj_;
+  const std::vector<LinearRow>& lin_;
+  int n_, mg_, ma_;
+  rsp_detail::SlotMatrix kkt_;
+  std::vector<double> prox_, hobj_, hg_;
+};
+
+std::string residual_summary(const State& s) {
+  std::ostringstream os;
+  os.precision(3);
+  os << std::scientific << "max|G| = " << s.max_res << ", ||grad L||_inf = " << s.max_grad << ", ||r||_2 = " << s.err;
+  return os.str();
+}
+
+}  // namespace
+
+std::vector<int> rsp_residual_edges(const core::HalfedgeMesh& topo, const std::vector<char>& edge_constrained,
+                                    RspBoundaryMode mode) {
+  std::vector<int> rows;
+  for (int e = 0; e < topo.num_edges(); ++e) {
+    const bool constrained = !edge_constrained.empty() && edge_constrained[e];
+    if (topo.is_boundary_edge(e)) {
+      if (mode == RspBoundaryMode::one_sided) rows.push_back(e);
+    } else if (!constrained) {
+      rows.push_back(e);
+    }
+  }
+  return rows;
+}
+
+std::vector<char> rsp_fixed_faces(const core::HalfedgeMesh& topo, const std::vector<char>& edge_constrained,
+                                  RspBoundaryMode mode) {
+  std::vector<char> fixed(topo.num_faces(), 0);
+  if (edge_constrained.empty()) return fixed;
+  for (int e = 0; e < topo.num_edges(); ++e) {
+    if (!edge_constrained[e]) continue;
+    if (topo.is_boundary_edge(e) && mode == RspBoundaryMode::one_sided) continue;
+    fixed[core::HalfedgeMesh::face(topo.edge_h0(e))] = 1;
+    if (!topo.is_boundary_edge(e)) fixed[core::HalfedgeMesh::face(topo.edge_h1(e))] = 1;
+  }
+  return fixed;
+}
+
+RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom, const FrameField& field,
+                      const std::vector<char>& edge_constrained, const RspOptions& options) {
+  return solve_rsp(topo, geom, field, edge_constrained, options, RspTargets{});
+}
+
+RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom, const FrameField& field,
+                      const std::vector<char>& edge_constrained, const RspOptions& options,
+                      const RspTargets& targets, const std::vector<double>& initial_guess) {
+  using clock = std::chrono::steady_clock;
+  const auto t_start = clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t_start).count(); };
+  check_options(options);
+  const int nv = topo.num_vertices(), nf = topo.num_faces();
+  const int n = 2 * nv + nf;
+  if (!edge_constrained.empty() && static_cast<int>(edge_constrained.size()) != topo.num_edges())
+    throw Error(ErrorCode::internal, "rsp: edge_constrained has " + std::to_string(edge_constrained.size()) +
+                                         " entries for " + std::to_string(topo.num_edges()) + " edges");
+
+  const IntegrabilitySystem sys(topo, geom, field, rsp_residual_edges(topo, edge_constrained, options.boundary_mode));
+  const RspObjective obj(topo, geom, field, options, targets);
+  const std::vector<char> fixed = rsp_fixed_faces(topo, edge_constrained, options.boundary_mode);
+
+  // Initial guess (RSP_MATH 5.5): zero, or the caller's; fixed faces keep theta = 0.
+  VectorXd x0 = VectorXd::Zero(n);
+  if (!initial_guess.empty()) {
+    if (static_cast<int>(initial_guess.size()) != n)
+      throw Error(ErrorCode::internal, "rsp: initial guess has " + std::to_string(initial_guess.size()) +
+                                           " values, expected 2|V| + |F| = " + std::to_string(n));
+    for (int k = 0; k < n; ++k) x0[k] = initial_guess[k];
+  }
+
+  // Linear rows A x = b: fixed theta (paper 5.1.3), prescribed boundary values, gauge.
+  std::vector<LinearRow> lin;
+  int num_fixed = 0;
+  for (int f = 0; f < nf; ++f)
+    if (fixed[f]) {
+      lin.push_back({{{2 * nv + f, 1.0}}, 0.0});
+      x0[2 * nv + f] = 0.0;
+      ++num_fixed;
+    }
+  bool rows_touch_u = false;
+  if (options.boundary_mode == RspBoundaryMode::prescribed) {
+    const bool per_vertex = !targets.boundary_values.empty();
+    if (per_vertex && static_cast<int>(targets.boundary_values.size()) != nv)
+      throw Error(ErrorCode::bad_config, "rsp: boundary_values has " + std::to_string(targets.boundary_values.size()) +
+                                             " entries for " + std::to_string(nv) + " vertices");
+    int count = 0;
+    for (int i = 0; i < nv; ++i) {
+      if (!topo.is_boundary_vertex(i)) continue;
+      const double p = per_vertex ? targets.boundary_values[i] : options.prescribed_value;
+      if (std::isnan(p)) continue;
+      LinearRow row;
+      row.rhs = p;
+      switch (options.prescribed_quantity) {
+        case RspPrescribedQuantity::u: row.coeffs = {{i, 1.0}}; x0[i] = p; break;
+        case RspPrescribedQuantity::v: row.coeffs = {{nv + i, 1.0}}; x0[nv + i] = p; break;
+        case RspPrescribedQuantity::u_minus_v: row.coeffs = {{i, 1.0}, {nv + i, -1.0}}; x0[i] = p + x0[nv + i]; break;
+        case RspPrescribedQuantity::u_plus_v: row.coeffs = {{i, 1.0}, {nv + i, 1.0}}; x0[i] = p - x0[nv + i]; break;
+      }
+      rows_touch_u |= options.prescribed_quantity != RspPrescribedQuantity::v;
+      lin.push_back(row);
+      ++count;
+    }
+    if (count == 0)
+      throw Error(ErrorCode::bad_config, "rsp: boundary_mode 'prescribed' but the mesh has no boundary vertex with a value");
+  }
+  RspSolution sol;
+  // Gauge (RSP_MATH 5.3): constant u is in ker J; pin one vertex when Phi leaves it free, shift at the end.
+  int gauge_vertex = -1;
+  if (!obj.depends_on_constant_u() && !rows_touch_u) {
+    for (int i = 0; i < nv && gauge_vertex < 0; ++i)
+      if (!topo.is_isolated_vertex(i)) gauge_vertex = i;
+    if (gauge_vertex >= 0) {
+      lin.push_back({{{gauge_vertex, 1.0}}, 0.0});
+      const double shift = x0[gauge_vertex];
+      for (int i = 0; i < nv; ++i) x0[i] -= shift;
+      sol.gauge_u = true;
+    }
+  }
+  const int mg = sys.num_rows(), ma = static_cast<int>(lin.size());
+  sol.num_unknowns = n;
+  sol.num_residual_rows = mg;
+  sol.num_linear_rows = ma;
+  sol.num_fixed_faces = num_fixed;
+  if (mg + ma > n) {
+    std::ostringstream os;
+    os << "rsp: over-constrained: " << mg << " integrability rows + " << ma << " linear rows > " << n
+       << " unknowns (too many fixed faces or prescribed values)";
+    throw Error(ErrorCode::stage_failed, os.str());
+  }
+
+  // Proximal metric delta diag(A_i, A_i, A_f) (RSP_MATH 5.2); unit weight on isolated vertices.
+  std::vector<double> prox(n);
+  for (int i = 0; i < nv; ++i) {
+    prox[i] = prox[nv + i] = geom.vertex_area[i] > 0 ? options.proximal * geom.vertex_area[i] : 1.0;
+  }
+  for (int f = 0; f < nf; ++f) prox[2 * nv + f] = options.proximal * geom.face_area[f];
+
+  KktProblem kkt(sys, obj, lin, prox);
+  // Symmetric indefinite KKT: general sparse LU of core (UMFPACK / SparseLU); symbolic analysis
+  // once, numeric refactorization per Newton iteration (values refilled on the fixed pattern).
+  core::SparseSolver solver(core::SolverKind::symmetric_indefinite);
+  bool analyzed = false;
+  if (options.verbose)
+    std::fprintf(stderr,
+                 "rsp: |V|=%d |F|=%d unknowns=%d integrability rows=%d linear rows=%d (fixed faces %d, gauge %s) "
+                 "KKT %d x %d, solver %s\n",
+                 nv, nf, n, mg, ma, num_fixed, sol.gauge_u ? "on" : "off", kkt.size(), kkt.size(),
+                 solver.backend_name().c_str());
+
+  State cur;
+  cur.x = x0;
+  cur.lambda = VectorXd::Zero(mg + ma);
+  kkt.evaluate(cur);
+  auto converged = [&](const State& s) {
+    return s.max_res < options.residual_tolerance &&
+           s.max_grad < options.gradient_tolerance * std::max(1.0, max_abs(s.grad_phi));
+  };
+  // Authors' adaptive step rule (RSP_MATH 5.4): beta ~ 1/Lipschitz constant, persists across iterations.
+  double beta = 1.0;
+  const double rho = 0.9;
+  State trial;
+  int it = 0;
+  for (; it < options.max_iterations && !converged(cur); ++it) {
+    const core::SparseMatrix& k = kkt.assemble(cur);
+    try {
+      if (!analyzed) solver.analyze(k), analyzed = true;
+      solver.factorize(k);
+    } catch (const Error& e) {
+      throw Error(ErrorCode::stage_failed, "rsp: KKT factorization failed at Newton iteration " +
+                                               std::to_string(it + 1) + " (" + residual_summary(cur) + "): " + e.what());
+    }
+    const VectorXd d = solver.solve(kkt.rhs(cur));
+    if (!d.allFinite())
+      throw Error(ErrorCode::stage_failed, "rsp: KKT solve produced non-finite values at Newton iteration " +
+                                               std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
+    double t;
+    while (true) {
+      t = std::min(1.0, beta / cur.err);
+      trial.x = cur.x + t * d.head(n);
+      trial.lambda = cur.lambda + t * d.tail(mg + ma);
+      kkt.evaluate(trial);
+      const bool ok = std::isfinite(trial.err) &&
+                      (t == 1.0 ? trial.err < cur.err * cur.err / (2.0 * beta) : trial.err < cur.err - beta / 2.0);
+      if (ok) {
+        beta /= rho;
+        break;
+      }
+      beta *= rho;
+      if (t < 1e-12)
+        throw Error(ErrorCode::stage_failed, "rsp: line search collapsed (step < 1e-12) at Newton iteration " +
+                                                 std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
+    }
+    std::swap(cur, trial);
+    RspIteration log;
+    log.iteration = it + 1;
+    log.max_residual = cur.max_res;
+    log.grad_lagrangian = cur.max_grad;
+    log.kkt_residual = cur.err;
+    log.step = t;
+    log.objective = cur.phi;
+    log.seconds = elapsed();
+    sol.log.push_back(log);
+    if (options.verbose)
+      std::fprintf(stderr, "rsp: it %3d  max|G| %.3e  |grad L| %.3e  |r| %.3e  t %.3g  Phi %.8g  %.2fs\n", log.iteration,
+                   log.max_residual, log.grad_lagrangian, log.kkt_residual, t, log.objective, log.seconds);
+  }
+  sol.linear_solver = solver.backend_name();
+  sol.converged = converged(cur);
+  sol.iterations = it;
+  sol.max_residual = cur.max_res;
+  sol.grad_lagrangian = cur.max_grad;
+  sol.objective = cur.phi;
+  if (!sol.converged)
+    throw Error(ErrorCode::stage_failed, "rsp: no convergence after " + std::to_string(it) + " Newton iterations (" +
+                                             residual_summary(cur) + ")");
+  VectorXd x = cur.x;
+  if (sol.gauge_u) {  // Phi and G are invariant under constant u: report the area-weighted mean-zero u.
+    double su = 0, sa = 0;
+    for (int i = 0; i < nv; ++i) su += geom.vertex_area[i] * x[i], sa += geom.vertex_area[i];
+    for (int i = 0; i < nv; ++i) x[i] -= su / sa;
+  }
+  sol.u.assign(x.data(), x.data() + nv);
+  sol.v.assign(x.data() + nv, x.data() + 2 * nv);
+  sol.theta.assign(x.data() + 2 * nv, x.data() + n);
+  sol.seconds = elapsed();
+  if (options.verbose)
+    std::fprintf(stderr, "rsp: converged in %d iterations, max|G| %.2e, %.3fs\n", it, sol.max_residual, sol.seconds);
+  return sol;
+}
+
+}  // namespace rsp::stages
