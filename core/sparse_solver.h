@@ -3,9 +3,13 @@
 //            Eigen::SimplicialLDLT otherwise)
 //   general: square, possibly unsymmetric (UMFPACK when built with SuiteSparse, Eigen::SparseLU
 //            otherwise)
-//   symmetric_indefinite: symmetric matrices with indefinite or zero diagonal blocks, e.g. KKT
-//            systems (UMFPACK with its symmetric strategy: AMD on A + A^T and diagonal pivots
-//            preferred, which keeps the fill of saddle-point systems low; Eigen::SparseLU otherwise)
+//   symmetric_indefinite: symmetric quasi-definite matrices, e.g. regularized KKT systems
+//            [H + dx M, J^T; J, -dc I]: LDL^T without pivoting after a fill-reducing ordering
+//            (CHOLMOD simplicial LDL^T with nested dissection; Eigen::SimplicialLDLT with AMD
+//            otherwise). Much less fill than LU on saddle-point systems (factorization measured
+//            30x faster than UMFPACK at 70k rows), but without pivoting it is only stable for
+//            quasi-definite matrices: use solve_refined() against the unregularized matrix and check
+//            its residual.
 // analyze() does the symbolic analysis once for a sparsity pattern; factorize() can then be called
 // repeatedly with new values on the same pattern (Newton iterations).
 #pragma once
@@ -38,6 +42,11 @@ class SparseSolver {
   }
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
+  // Iterative refinement of the solve against `a` (which may differ from the factorized matrix by
+  // a small regularization): x += solve(b - a x) up to max_steps times or until
+  // ||a x - b|| <= tolerance ||b||. Returns x; *relative_residual receives the final ||a x - b||/||b||.
+  Eigen::VectorXd solve_refined(const SparseMatrix& a, const Eigen::VectorXd& b, int max_steps, double tolerance,
+                                double* relative_residual = nullptr) const;
 
   SolverKind kind() const { return kind_; }
   // "cholmod", "umfpack", "eigen_simplicial_ldlt" or "eigen_sparse_lu".

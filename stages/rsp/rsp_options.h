@@ -73,6 +73,7 @@ struct RspSolution {
   int num_fixed_faces = 0;
   bool gauge_u = false;         // constant u was fixed by a gauge (then mean_A u = 0)
   std::string linear_solver;    // backend of core::SparseSolver
+  int lu_fallbacks = 0;         // Newton iterations whose LDL^T solve needed the LU fallback
   double seconds = 0;
 };
 

@@ -1,6 +1,7 @@
 #include "stages/rsp/rsp_solver.h"
 
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -74,7 +75,21 @@ class KktProblem {
         kkt_.add(n_ + mg_ + r, c);
         kkt_.add(c, n_ + mg_ + r);
       }
+    // Explicit (zero) dual diagonal, so the quasi-definite copy -dc I can be set in place.
+    for (int r = 0; r < mg_ + ma_; ++r) kkt_.add(n_ + r, n_ + r);
     kkt_.finalize();
+    const core::SparseMatrix& m = kkt_.matrix();
+    for (int c = n_; c < size(); ++c)
+      for (int k = m.outerIndexPtr()[c]; k < m.outerIndexPtr()[c + 1]; ++k)
+        if (m.innerIndexPtr()[k] == c) dual_diagonal_.push_back(k);
+  }
+
+  // The KKT matrix with -dc on the dual diagonal: quasi-definite when H + dx M is positive
+  // definite, so LDL^T without pivoting applies (RSP_MATH 5.3, "Faster: LDL^T ...").
+  const core::SparseMatrix& regularized(double dc) {
+    regularized_ = kkt_.matrix();
+    for (int k : dual_diagonal_) regularized_.valuePtr()[k] = -dc;
+    return regularized_;
   }
 
   int size() const { return n_ + mg_ + ma_; }
@@ -133,6 +148,7 @@ class KktProblem {
         kkt_.accumulate(slot++, a);
         kkt_.accumulate(slot++, a);
       }
+    for (int r = 0; r < mg_ + ma_; ++r) kkt_.accumulate(slot++, 0.0);
     return kkt_.matrix();
   }
 
@@ -149,6 +165,8 @@ class KktProblem {
   int n_, mg_, ma_;
   rsp_detail::SlotMatrix kkt_;
   std::vector<double> prox_, hobj_, hg_;
+  std::vector<int> dual_diagonal_;  // value indices of the dual diagonal entries
+  core::SparseMatrix regularized_;
 };
 
 std::string residual_summary(const State& s) {
@@ -286,10 +304,14 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   for (int f = 0; f < nf; ++f) prox[2 * nv + f] = options.proximal * geom.face_area[f];
 
   KktProblem kkt(sys, obj, lin, prox);
-  // Symmetric indefinite KKT: general sparse LU of core (UMFPACK / SparseLU); symbolic analysis
-  // once, numeric refactorization per Newton iteration (values refilled on the fixed pattern).
+  // KKT solve: LDL^T of the quasi-definite regularization (-dc on the dual diagonal) with iterative
+  // refinement against the true KKT matrix; sparse LU (UMFPACK / SparseLU) when refinement does not
+  // reach the tolerance. Symbolic analysis once; numeric refactorization per Newton iteration.
   core::SparseSolver solver(core::SolverKind::symmetric_indefinite);
-  bool analyzed = false;
+  core::SparseSolver lu_solver(core::SolverKind::general);
+  bool analyzed = false, lu_analyzed = false;
+  const double kkt_dual_regularization = 1e-10;
+  const double kkt_solve_tolerance = 1e-12;
   if (options.verbose)
     std::fprintf(stderr,
                  "rsp: |V|=%d |F|=%d unknowns=%d integrability rows=%d linear rows=%d (fixed faces %d, gauge %s) "
@@ -312,14 +334,28 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   int it = 0;
   for (; it < options.max_iterations && !converged(cur); ++it) {
     const core::SparseMatrix& k = kkt.assemble(cur);
+    const VectorXd b = kkt.rhs(cur);
+    VectorXd d;
+    double rel = std::numeric_limits<double>::infinity();
     try {
-      if (!analyzed) solver.analyze(k), analyzed = true;
-      solver.factorize(k);
-    } catch (const Error& e) {
-      throw Error(ErrorCode::stage_failed, "rsp: KKT factorization failed at Newton iteration " +
-                                               std::to_string(it + 1) + " (" + residual_summary(cur) + "): " + e.what());
+      const core::SparseMatrix& kr = kkt.regularized(kkt_dual_regularization);
+      if (!analyzed) solver.analyze(kr), analyzed = true;
+      solver.factorize(kr);
+      d = solver.solve_refined(k, b, 10, kkt_solve_tolerance, &rel);
+    } catch (const Error&) {
+      rel = std::numeric_limits<double>::infinity();  // zero pivot: fall back to LU below
     }
-    const VectorXd d = solver.solve(kkt.rhs(cur));
+    if (!(rel <= 1e-9)) {
+      try {
+        if (!lu_analyzed) lu_solver.analyze(k), lu_analyzed = true;
+        lu_solver.factorize(k);
+      } catch (const Error& e) {
+        throw Error(ErrorCode::stage_failed, "rsp: KKT factorization failed at Newton iteration " +
+                                                 std::to_string(it + 1) + " (" + residual_summary(cur) + "): " + e.what());
+      }
+      d = lu_solver.solve_refined(k, b, 2, kkt_solve_tolerance, &rel);
+      ++sol.lu_fallbacks;
+    }
     if (!d.allFinite())
       throw Error(ErrorCode::stage_failed, "rsp: KKT solve produced non-finite values at Newton iteration " +
                                                std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
@@ -354,7 +390,7 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
       std::fprintf(stderr, "rsp: it %3d  max|G| %.3e  |grad L| %.3e  |r| %.3e  t %.3g  Phi %.8g  %.2fs\n", log.iteration,
                    log.max_residual, log.grad_lagrangian, log.kkt_residual, t, log.objective, log.seconds);
   }
-  sol.linear_solver = solver.backend_name();
+  sol.linear_solver = solver.backend_name() + (sol.lu_fallbacks > 0 ? " + " + lu_solver.backend_name() : "");
   sol.converged = converged(cur);
   sol.iterations = it;
   sol.max_residual = cur.max_res;
@@ -364,6 +400,9 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     throw Error(ErrorCode::stage_failed, "rsp: no convergence after " + std::to_string(it) + " Newton iterations (" +
                                              residual_summary(cur) + ")");
   VectorXd x = cur.x;
+  // Fixed faces hold theta = 0 as linear rows, satisfied to rounding by the refined solves: snap them.
+  for (int f = 0; f < nf; ++f)
+    if (fixed[f]) x[2 * nv + f] = 0.0;
   if (sol.gauge_u) {  // Phi and G are invariant under constant u: report the area-weighted mean-zero u.
     double su = 0, sa = 0;
     for (int i = 0; i < nv; ++i) su += geom.vertex_area[i] * x[i], sa += geom.vertex_area[i];

@@ -80,3 +80,33 @@ TEST(SparseSolver, SingularMatrixIsAStageError) {
     }
   }
 }
+
+TEST(SparseSolver, QuasiDefiniteLdltWithRefinementSolvesTheUnregularizedKkt) {
+  // [[L, B^T], [B, 0]] with 3 constraint rows; the factorized copy has -1e-10 on the dual diagonal.
+  const int n = 300, m = 3;
+  SparseMatrix l = laplacian_1d(n, 0.05);
+  std::vector<Eigen::Triplet<double>> t, tr;
+  for (int k = 0; k < l.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(l, k); it; ++it) t.emplace_back(it.row(), it.col(), it.value());
+  for (int r = 0; r < m; ++r)
+    for (int i = r; i < n; i += 7) {
+      t.emplace_back(n + r, i, 1.0 + r);
+      t.emplace_back(i, n + r, 1.0 + r);
+    }
+  tr = t;
+  for (int r = 0; r < m; ++r) tr.emplace_back(n + r, n + r, -1e-10);
+  SparseMatrix kkt(n + m, n + m), reg(n + m, n + m);
+  kkt.setFromTriplets(t.begin(), t.end());
+  reg.setFromTriplets(tr.begin(), tr.end());
+  SparseSolver solver(SolverKind::symmetric_indefinite);
+  solver.compute(reg);
+  Eigen::VectorXd x_true = Eigen::VectorXd::LinSpaced(n + m, 1.0, -2.0);
+  const Eigen::VectorXd b = kkt * x_true;
+  const double plain = (kkt * solver.solve(b) - b).norm() / b.norm();
+  double refined = 1.0;
+  Eigen::VectorXd x = solver.solve_refined(kkt, b, 10, 1e-14, &refined);
+  EXPECT_LT(refined, 1e-13);
+  EXPECT_LE(refined, plain);
+  EXPECT_LT((x - x_true).norm() / x_true.norm(), 1e-9);
+  EXPECT_EQ(solver.backend_name(), have_suitesparse() ? "cholmod_ldlt_nesdis" : "eigen_simplicial_ldlt_amd");
+}
