@@ -1,6 +1,8 @@
 // Stage `features`: sharp/boundary/user edges, curves and corners, refinement invariants.
 #include <gtest/gtest.h>
 
+#include "tests/support/shared_data.h"
+
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -237,6 +239,7 @@ TEST(Features, ObjWithLinesRoundTripsTheConstrainedEdges) {
 }
 
 TEST(Features, FandiskSharpEdgesAreStable) {
+  RSP_REQUIRE_SHARED_MESH("fandisk.obj");
   const core::Mesh m = core::read_mesh(std::string(RSP_SHARED_DATA_DIR) + "/fandisk.obj");
   FeaturesReport r35, r40, r45;
   FeaturesOptions opt;

@@ -2,6 +2,8 @@
 // the "sharp" edges of organic scans.
 #include <gtest/gtest.h>
 
+#include "tests/support/shared_data.h"
+
 #include <algorithm>
 #include <string>
 
@@ -23,6 +25,7 @@ TEST(FeaturesNoise, CadCreasesAreKept) {
   // fandisk: one network of 710 sharp edges; MAMBO M1: 23 networks (952 edges). Nothing dropped.
   const struct { const char* name; int sharp, networks; } cases[] = {{"fandisk.obj", 710, 1}, {"mambo/M1.obj", 952, 23}};
   for (const auto& c : cases) {
+    RSP_REQUIRE_SHARED_MESH(c.name);
     const core::Mesh m = core::read_mesh(shared(c.name));
     FeaturesOptions opt;
     opt.refine = false;
@@ -39,7 +42,7 @@ TEST(FeaturesNoise, CadCreasesAreKept) {
 }
 
 TEST(FeaturesNoise, SpotNoiseIsDroppedAndTheFilterCanBeSwitchedOff) {
-  const core::Mesh spot = core::read_mesh(shared("spot.obj"));
+  const core::Mesh spot = core::read_mesh(std::string(RSP_SOURCE_DIR) + "/examples/spot.obj");
   FeaturesReport rep;
   const FeatureMesh fm = detect_features(spot, {}, &rep);
   // 73 edges above 40 degrees (issue 8) in 32 networks, all dropped: nothing constrained, no splits.

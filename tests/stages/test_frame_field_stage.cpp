@@ -1,6 +1,8 @@
 // Stage `frame_field`: smoothest cross field with feature alignment, cones, Poincare-Hopf.
 #include <gtest/gtest.h>
 
+#include "tests/support/shared_data.h"
+
 #include <cmath>
 #include <fstream>
 #include <numeric>
@@ -123,6 +125,7 @@ TEST(FrameFieldStage, SharpDoubleTorusIsAlignedToItsVoxelEdges) {
 
 TEST(FrameFieldStage, SharedGenus3And4MeshesSumToChi) {
   for (const char* name : {"3holes.off", "fertility.off"}) {
+    RSP_REQUIRE_SHARED_MESH(name);
     const core::Mesh m = core::read_mesh(shared(name));
     const Result r = run(m);
     expect_poincare_hopf(r);
@@ -133,6 +136,7 @@ TEST(FrameFieldStage, SharedGenus3And4MeshesSumToChi) {
 }
 
 TEST(FrameFieldStage, FandiskFeatureFacesAreAligned) {
+  RSP_REQUIRE_SHARED_MESH("fandisk.obj");
   const core::Mesh m = core::read_mesh(shared("fandisk.obj"));
   const Result r = run(m);
   expect_poincare_hopf(r);
