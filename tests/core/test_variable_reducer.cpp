@@ -124,5 +124,48 @@ TEST(VariableReducer, FixVariableDeterminesDependents) {
   EXPECT_EQ(red.fix_variable(0, 3.0, 9).status, RowStatus::redundant);
 }
 
+// try_add_equality: a row over the fill limit is deferred and leaves the reducer unchanged; the same
+// row fits a larger limit; reduce() substitutes without eliminating.
+TEST(VariableReducer, TryAddDefersOverTheFillLimit) {
+  VariableReducer red(6);
+  ASSERT_EQ(red.add_equality({{0, 1}, {1, -1}, {2, -1}}, 1.0, 1).eliminated_variable, 2);  // x2 = x0 - x1 - 1
+  const int free_before = red.num_free(), rows_before = red.num_rows_added();
+  // x3 + x2 + x4 + x5 = 0 -> x3 + x0 - x1 + x4 + x5 = 1: 5 terms, pivot expression has 4.
+  const Row row = {{3, 1}, {2, 1}, {4, 1}, {5, 1}};
+  const RowResult deferred = red.try_add_equality(row, 0.0, 2, FillLimit{3, 100});
+  EXPECT_EQ(deferred.status, RowStatus::deferred);
+  EXPECT_EQ(red.num_free(), free_before);
+  EXPECT_EQ(red.num_rows_added(), rows_before);
+  double e = 0;
+  const Row reduced = red.reduce(row, 0.0, &e);
+  EXPECT_EQ(reduced, (Row{{0, 1}, {1, -1}, {3, 1}, {4, 1}, {5, 1}}));
+  EXPECT_EQ(e, 1.0);
+  // The fill bound counts users: x0 is used by x2's expression.
+  const RowResult ok = red.try_add_equality(row, 0.0, 2, FillLimit{4, 100});
+  ASSERT_EQ(ok.status, RowStatus::eliminated);
+  EXPECT_EQ(red.num_free(), free_before - 1);
+  // A redundant row is recognised even with a zero limit.
+  EXPECT_EQ(red.try_add_equality({{2, 1}, {0, -1}, {1, 1}}, -1.0, 3, FillLimit{0, 0}).status, RowStatus::redundant);
+  EXPECT_EQ(red.try_add_equality({{2, 1}, {0, -1}, {1, 1}}, 5.0, 4, FillLimit{0, 0}).status,
+            RowStatus::inconsistent);
+  EXPECT_EQ(red.inconsistent_tags(), std::vector<int>{4});
+}
+
+// power_of_two_pivots: 2 x0 = x1 pivots on x0 (exact division) even when x1 has a unit coefficient
+// but a higher priority; without the option the unit coefficient wins.
+TEST(VariableReducer, PowerOfTwoPivotsAreOptIn) {
+  ReducerOptions opt;
+  opt.power_of_two_pivots = true;
+  VariableReducer a(2, opt), b(2);
+  for (VariableReducer* r : {&a, &b}) r->set_priority(1, 3);
+  EXPECT_EQ(a.add_equality({{0, 2}, {1, -1}}, 3.0).eliminated_variable, 0);
+  double c = 0;
+  EXPECT_EQ(a.expression(0, &c), (Row{{1, 0.5}}));
+  EXPECT_EQ(c, 1.5);
+  EXPECT_EQ(b.add_equality({{0, 2}, {1, -1}}, 3.0).eliminated_variable, 1);
+  EXPECT_EQ(b.expression(1, &c), (Row{{0, 2.0}}));
+  EXPECT_EQ(c, -3.0);
+}
+
 }  // namespace
 }  // namespace rsp::core

@@ -1,0 +1,185 @@
+// Flip census of the full chain features -> frame_field -> rsp -> cut -> integrate with default
+// options (issue 4): per mesh the flipped / degenerate uv triangles (exact predicate), non-orthogonality,
+// seam / alignment residuals and the time per stage. Usage:
+//   rsp_param_census [--save DIR | --load DIR] [--detail] [mesh ...]
+//     (paths; default: spot, fandisk and every shared mambo model)
+//   --save DIR: write the rsp solution (u, v, theta) to DIR/<mesh>.rsp; --load DIR: read it instead of
+//   solving (fast re-runs of cut + integrate); --detail: classify the flipped triangles;
+//   --min-weight W: IntegrateOptions::min_edge_weight.
+// A stage that throws is reported in the row and the census goes on.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/halfedge.h"
+#include "core/mesh.h"
+#include "core/mesh_io.h"
+#include "stages/cut/cut_graph.h"
+#include "stages/features/features.h"
+#include "stages/frame_field/frame_field_stage.h"
+#include "stages/integrate/integrate.h"
+#include "stages/integrate/param_report.h"
+#include "stages/rsp/rsp_solver.h"
+
+namespace {
+
+using namespace rsp;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string g_save, g_load;
+bool g_detail = false;
+stages::IntegrateOptions g_integrate;
+
+void write_vec(std::ofstream& out, const std::vector<double>& v) {
+  const long n = static_cast<long>(v.size());
+  out.write(reinterpret_cast<const char*>(&n), sizeof n);
+  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
+}
+bool read_vec(std::ifstream& in, std::vector<double>& v, size_t expected) {
+  long n = 0;
+  in.read(reinterpret_cast<char*>(&n), sizeof n);
+  if (!in || n != static_cast<long>(expected)) return false;
+  v.resize(n);
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
+  return static_cast<bool>(in);
+}
+
+// Flipped triangles by neighbourhood: touching a cone, a cut edge, a constrained edge, a clamped
+// (non-Delaunay) edge weight.
+void flip_detail(const core::HalfedgeMesh& topo, const core::Geometry& geom, const stages::FrameField& field,
+                 const std::vector<char>& constrained, const stages::CutGraph& cut, const stages::Parameterization& p) {
+  const std::vector<int> orient = stages::uv_orientations(p, topo.num_faces());
+  std::vector<char> cone(topo.num_vertices(), 0);
+  for (int v : field.cones) cone[v] = 1;
+  for (int v : field.boundary_cones) cone[v] = 1;
+  int n = 0, at_cone = 0, near_cone = 0, at_cut = 0, at_feature = 0, at_clamped = 0;
+  int target_inverted = 0, flipped_target_inverted = 0;  // rsp targets mu: triangle (0, mu_0, -mu_2) cw
+  for (int f = 0; f < topo.num_faces(); ++f) {
+    const Eigen::Vector2d& m0 = p.target_edge_vector[3 * f];
+    const Eigen::Vector2d& m2 = p.target_edge_vector[3 * f + 2];
+    const bool inverted = m0.x() * (-m2.y()) - m0.y() * (-m2.x()) < 0;
+    target_inverted += inverted;
+    if (orient[f] >= 0) continue;
+    flipped_target_inverted += inverted;
+    ++n;
+    bool c0 = false, c1 = false, cu = false, fe = false, cl = false;
+    for (int k = 0; k < 3; ++k) {
+      const int h = 3 * f + k, v = topo.from(h), e = topo.edge(h);
+      c0 |= cone[v] != 0;
+      for (const int* c = topo.vertex_corners_begin(v); c != topo.vertex_corners_end(v); ++c)
+        c1 |= cone[topo.to(*c)] != 0;
+      cu |= cut.vertex_cut_degree[v] > 0;
+      fe |= !constrained.empty() && constrained[e];
+      const int t = topo.twin(h);
+      cl |= geom.halfedge_cot_weight[h] + (t >= 0 ? geom.halfedge_cot_weight[t] : 0.0) < 1e-5;
+    }
+    at_cone += c0;
+    near_cone += c1 && !c0;
+    at_cut += cu;
+    at_feature += fe;
+    at_clamped += cl;
+  }
+  std::printf("    flips %d: with a cone vertex %d, one ring further %d, with a cut vertex %d, with a "
+              "constrained edge %d, with a clamped edge weight %d; rsp target triangles inverted %d "
+              "(of them flipped in uv %d)\n",
+              n, at_cone, near_cone, at_cut, at_feature, at_clamped, target_inverted, flipped_target_inverted);
+}
+
+void census(const std::string& path) {
+  const std::string name = std::filesystem::path(path).filename().string();
+  double t_feat = 0, t_field = 0, t_rsp = 0, t_cut = 0, t_int = 0;
+  std::string stage = "load";
+  try {
+    core::Mesh mesh = core::read_mesh(path);
+    core::normalize_area(mesh);
+    stage = "features";
+    auto t0 = Clock::now();
+    const stages::FeatureMesh fm = stages::detect_features(mesh);
+    t_feat = since(t0);
+    stage = "frame_field";
+    t0 = Clock::now();
+    const stages::FrameField field = stages::compute_frame_field(fm);
+    t_field = since(t0);
+    const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
+    const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
+    stage = "rsp";
+    t0 = Clock::now();
+    stages::RspSolution sol;
+    std::ifstream cached(g_load.empty() ? std::string() : g_load + "/" + name + ".rsp", std::ios::binary);
+    if (cached && read_vec(cached, sol.u, topo.num_vertices()) && read_vec(cached, sol.v, topo.num_vertices()) &&
+        read_vec(cached, sol.theta, topo.num_faces())) {
+      sol.converged = true;  // as saved
+    } else {
+      if (!g_load.empty()) throw std::runtime_error("no usable cached solution in " + g_load);
+      sol = stages::solve_rsp(topo, geom, field, fm.edge_constrained, stages::RspOptions{});
+    }
+    t_rsp = since(t0);
+    if (!g_save.empty()) {
+      std::ofstream out(g_save + "/" + name + ".rsp", std::ios::binary);
+      write_vec(out, sol.u);
+      write_vec(out, sol.v);
+      write_vec(out, sol.theta);
+    }
+    stage = "cut";
+    t0 = Clock::now();
+    const stages::CutGraph cut = stages::build_cut_graph(topo, field);
+    t_cut = since(t0);
+    stage = "integrate";
+    t0 = Clock::now();
+    const stages::Parameterization p = stages::integrate_parameterization(topo, geom, field, fm.edge_constrained, cut,
+                                                                          sol.u, sol.v, sol.theta, g_integrate);
+    t_int = since(t0);
+    const stages::ParamReport r = stages::compute_param_report(topo, geom, field, p, sol.u, sol.v, sol.theta);
+    std::printf("%-12s %6d %5zu %3d%c %6d %5d %7.2f %7.2f %8.1e %8.1e %6.2f %6.2f %7.2f %6.3f %6.3f\n", name.c_str(),
+                topo.num_faces(), field.cones.size() + field.boundary_cones.size(), sol.iterations,
+                sol.converged ? ' ' : '!', r.flipped_triangles, r.degenerate_triangles, r.nonorthogonality_l2_deg,
+                r.nonorthogonality_max_deg, r.seam_residual, r.alignment_residual, t_feat, t_field, t_rsp, t_cut,
+                t_int);
+    if (g_detail) flip_detail(topo, geom, field, fm.edge_constrained, cut, p);
+  } catch (const std::exception& ex) {
+    std::printf("%-12s FAILED in %s: %s (features %.2fs field %.2fs rsp %.2fs)\n", name.c_str(), stage.c_str(),
+                ex.what(), t_feat, t_field, t_rsp);
+  }
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> paths;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if ((a == "--save" || a == "--load") && i + 1 < argc) {
+      (a == "--save" ? g_save : g_load) = argv[++i];
+    } else if (a == "--min-weight" && i + 1 < argc) {
+      g_integrate.min_edge_weight = std::stod(argv[++i]);
+    } else if (a == "--detail") {
+      g_detail = true;
+    } else {
+      paths.push_back(a);
+    }
+  }
+  if (paths.empty()) {
+    const std::string dir = RSP_SHARED_DATA_DIR;
+    paths = {dir + "/spot.obj", dir + "/fandisk.obj"};
+    std::vector<std::string> mambo;
+    if (std::filesystem::is_directory(dir + "/mambo"))
+      for (const auto& entry : std::filesystem::directory_iterator(dir + "/mambo"))
+        if (entry.path().extension() == ".obj") mambo.push_back(entry.path().string());
+    std::sort(mambo.begin(), mambo.end());
+    paths.insert(paths.end(), mambo.begin(), mambo.end());
+  }
+  std::printf("%-12s %6s %5s %4s %6s %5s %7s %7s %8s %8s %6s %6s %7s %6s %6s\n", "mesh", "faces", "cones", "its",
+              "flips", "degen", "orth_l2", "orthmax", "seam", "align", "t_feat", "t_fld", "t_rsp", "t_cut", "t_int");
+  for (const std::string& p : paths) census(p);
+  return 0;
+}
