@@ -5,7 +5,7 @@ if(NOT RSP_PIPELINE_SOURCES)
   return()
 endif()
 add_library(rsp_pipeline ${RSP_PIPELINE_SOURCES})
-target_link_libraries(rsp_pipeline PUBLIC rsp_stages rsp_core nlohmann_json::nlohmann_json)
+target_link_libraries(rsp_pipeline PUBLIC rsp_extract rsp_quantize rsp_stages rsp_core nlohmann_json::nlohmann_json)
 target_compile_definitions(rsp_pipeline PRIVATE RSP_VERSION="${PROJECT_VERSION}")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)

@@ -6,6 +6,7 @@
 
 #include "core/log.h"
 #include "pipeline/config_reference.h"
+#include "pipeline/extract_artifact.h"
 #include "pipeline/goals.h"
 #include "pipeline/product.h"
 #include "pipeline/report.h"
@@ -213,8 +214,12 @@ int run_cli(const std::vector<std::string>& args) {
     });
     std::string report = report_path_for(cfg.output);
     if (result.output_written) {
-      write_report(report, success_report(cfg, result));
+      Json report_json = success_report(cfg, result);
+      const bool has_metrics = result.output_stage == "extract";  // extract writes <stem>.metrics.json
+      if (has_metrics) report_json["metrics"] = metrics_path_for(result.output_path);
+      write_report(report, report_json);
       core::log_info("output    written to " + result.output_path + " (mesh of stage " + result.output_stage + ")");
+      if (has_metrics) core::log_info("metrics   " + metrics_path_for(result.output_path));
       core::log_info("report    " + report);
     } else {
       core::log_info("stopped after " + result.last_stage + " (--until); no output written");

@@ -33,11 +33,24 @@ struct RspOptions {
   RspBoundaryMode boundary_mode = RspBoundaryMode::aligned;        // see RspBoundaryMode
   RspPrescribedQuantity prescribed_quantity = RspPrescribedQuantity::u;  // quantity for mode prescribed
   double prescribed_value = 0.0;    // constant p when RspTargets::boundary_values is empty
+  // v = 0 at odd cones (RSP_MATH 3.4 "Optional"): their corner signs cannot be consistent, so the
+  // sign cut around each odd cone sits where the corner walk started (vertex / face numbering);
+  // with v_i = 0 there the discrete problem no longer depends on it (vertex-order independence,
+  // issue 8). v -> 0 at odd cones in the smooth limit anyway (|v| ~ 0.02-0.04 measured).
+  // Only cones with no fixed (feature-aligned) face in their ring are pinned.
+  bool pin_odd_cones = true;
   // Newton-KKT (RSP_MATH 5.2-5.4).
   double residual_tolerance = 1e-9;  // converged when max|G| and max|A x - b| are below this ...
   double gradient_tolerance = 1e-9;  // ... and ||grad L||_inf < this * max(1, ||grad Phi||_inf)
   int max_iterations = 200;          // Newton iteration cap (authors' itmax)
   double proximal = 1e-8;            // delta of the proximal term delta diag(A_i, A_i, A_f)
+  // Globalization fallback (RSP_MATH 5.4 "Alternative"): when the authors' step rule accepts steps
+  // t < stall_step on stall_iterations consecutive iterations, or collapses (t < 1e-12), the solve
+  // switches to an l1-merit SQP line search (Phi + nu ||G||_1, Armijo) with an inertia-free
+  // curvature correction of the proximal term. false: the authors' rule only (collapse = error).
+  bool merit_fallback = true;
+  double stall_step = 1e-2;
+  int stall_iterations = 3;
   bool verbose = false;              // one line per iteration on stderr
 };
 
@@ -55,6 +68,8 @@ struct RspIteration {
   double step = 0;              // accepted step size t
   double objective = 0;         // Phi after the step
   double seconds = 0;           // wall time since the solve started
+  bool merit = false;           // step from the merit line search fallback (not the authors' rule)
+  double extra_proximal = 0;    // merit fallback: curvature correction delta' of delta' diag(A_i, A_i, A_f)
 };
 
 struct RspSolution {
@@ -71,9 +86,12 @@ struct RspSolution {
   int num_residual_rows = 0;    // edges with an integrability row
   int num_linear_rows = 0;      // fixed theta, prescribed values, gauge
   int num_fixed_faces = 0;
+  int num_pinned_odd_cones = 0; // v_i = 0 rows (RspOptions::pin_odd_cones)
   bool gauge_u = false;         // constant u was fixed by a gauge (then mean_A u = 0)
   std::string linear_solver;    // backend of core::SparseSolver
   int lu_fallbacks = 0;         // Newton iterations whose LDL^T solve needed the LU fallback
+  int merit_steps = 0;          // Newton steps accepted by the merit line search fallback (RSP_MATH 5.4
+                                // "Alternative") after the authors' step rule stalled; 0 = authors' rule only
   double seconds = 0;
 };
 

@@ -49,9 +49,9 @@ struct State {
 class KktProblem {
  public:
   KktProblem(const IntegrabilitySystem& sys, const RspObjective& obj, const std::vector<LinearRow>& lin,
-             const std::vector<double>& prox_diag)
+             const std::vector<double>& prox_diag, const std::vector<double>& mass)
       : sys_(sys), obj_(obj), lin_(lin), n_(sys.num_variables()), mg_(sys.num_rows()),
-        ma_(static_cast<int>(lin.size())), kkt_(n_ + mg_ + ma_, n_ + mg_ + ma_) {
+        ma_(static_cast<int>(lin.size())), kkt_(n_ + mg_ + ma_, n_ + mg_ + ma_), mass_(mass) {
     // Fixed pattern of [H + delta M, J^T, A^T; J, 0, 0; A, 0, 0], registered once (RSP_MATH 10).
     for (const auto& [r, c] : obj_.hessian_pattern()) kkt_.add(r, c);
     prox_.assign(prox_diag.begin(), prox_diag.end());
@@ -120,13 +120,14 @@ class KktProblem {
     s.phi = obj_.value(s.x);
   }
 
-  // Refills the KKT values at state s (Hessian of the Lagrangian at (x, lambda_G)).
-  const core::SparseMatrix& assemble(const State& s) {
+  // Refills the KKT values at state s (Hessian of the Lagrangian at (x, lambda_G)); `extra` adds
+  // extra * diag(A_i, A_i, A_f) to the proximal term (curvature correction of the merit fallback).
+  const core::SparseMatrix& assemble(const State& s, double extra = 0.0) {
     kkt_.set_zero();
     int slot = 0;
     obj_.hessian_values(s.x, hobj_);
     for (double v : hobj_) kkt_.accumulate(slot++, v);
-    for (int k = 0; k < n_; ++k) kkt_.accumulate(slot++, prox_[k]);
+    for (int k = 0; k < n_; ++k) kkt_.accumulate(slot++, prox_[k] + extra * mass_[k]);
     for (int r = 0; r < mg_; ++r)
       for (int k = 0; k < IntegrabilitySystem::kJacSlotsPerRow; ++k) {
         if (sys_.jac_column(r, k) < 0) continue;
@@ -152,6 +153,20 @@ class KktProblem {
     return kkt_.matrix();
   }
 
+  // l1 norm of the constraint residuals (G and A x - b), the penalty of the merit function.
+  static double infeasibility(const State& s) { return s.g_res.lpNorm<1>() + s.a_res.lpNorm<1>(); }
+  // x-block curvature dx^T (H + proximal) dx of a KKT step d = [dx; dy] from the (unregularized)
+  // KKT matrix k: dx^T (k d)_x - dy^T (k d)_y, since (k d)_y = [J; A] dx.
+  double curvature(const core::SparseMatrix& k, const VectorXd& d) const {
+    const VectorXd kd = k * d;
+    return d.head(n_).dot(kd.head(n_)) - d.tail(mg_ + ma_).dot(kd.tail(mg_ + ma_));
+  }
+  double mass_norm2(const VectorXd& d) const {
+    double m = 0;
+    for (int k = 0; k < n_; ++k) m += mass_[k] * d[k] * d[k];
+    return m;
+  }
+
   VectorXd rhs(const State& s) const {
     VectorXd b(size());
     b << -s.grad_l, -s.g_res, -s.a_res;
@@ -164,6 +179,7 @@ class KktProblem {
   const std::vector<LinearRow>& lin_;
   int n_, mg_, ma_;
   rsp_detail::SlotMatrix kkt_;
+  std::vector<double> mass_;  // diag(A_i, A_i, A_f)
   std::vector<double> prox_, hobj_, hg_;
   std::vector<int> dual_diagonal_;  // value indices of the dual diagonal entries
   core::SparseMatrix regularized_;
@@ -272,6 +288,24 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
       throw Error(ErrorCode::bad_config, "rsp: boundary_mode 'prescribed' but the mesh has no boundary vertex with a value");
   }
   RspSolution sol;
+  // v = 0 at odd cones (RSP_MATH 3.4): removes the dependence on where their sign cut lies.
+  // Only free cones: an odd cone with a fixed face in its ring sits at a feature, where v is set by
+  // the aligned geometry (pinning it there made S9 infeasible for the Newton solve).
+  std::vector<char> pinned(nv, 0);
+  if (options.pin_odd_cones && !field.vertex_odd_cone.empty())
+    for (int i = 0; i < nv; ++i) {
+      if (!field.vertex_odd_cone[i] || topo.is_boundary_vertex(i)) continue;
+      bool touches_fixed = false;
+      for (const int* c = topo.vertex_corners_begin(i); c != topo.vertex_corners_end(i); ++c)
+        touches_fixed |= fixed[*c / 3] != 0;
+      pinned[i] = !touches_fixed;
+    }
+  for (int i = 0; i < nv; ++i)
+      if (pinned[i]) {
+        lin.push_back({{{nv + i, 1.0}}, 0.0});
+        x0[nv + i] = 0.0;
+        ++sol.num_pinned_odd_cones;
+      }
   // Gauge (RSP_MATH 5.3): constant u is in ker J; pin one vertex when Phi leaves it free, shift at the end.
   int gauge_vertex = -1;
   if (!obj.depends_on_constant_u() && !rows_touch_u) {
@@ -297,13 +331,14 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   }
 
   // Proximal metric delta diag(A_i, A_i, A_f) (RSP_MATH 5.2); unit weight on isolated vertices.
-  std::vector<double> prox(n);
+  std::vector<double> prox(n), mass(n);
   for (int i = 0; i < nv; ++i) {
     prox[i] = prox[nv + i] = geom.vertex_area[i] > 0 ? options.proximal * geom.vertex_area[i] : 1.0;
+    mass[i] = mass[nv + i] = geom.vertex_area[i] > 0 ? geom.vertex_area[i] : 1.0;
   }
-  for (int f = 0; f < nf; ++f) prox[2 * nv + f] = options.proximal * geom.face_area[f];
+  for (int f = 0; f < nf; ++f) prox[2 * nv + f] = options.proximal * geom.face_area[f], mass[2 * nv + f] = geom.face_area[f];
 
-  KktProblem kkt(sys, obj, lin, prox);
+  KktProblem kkt(sys, obj, lin, prox, mass);
   // KKT solve: LDL^T of the quasi-definite regularization (-dc on the dual diagonal) with iterative
   // refinement against the true KKT matrix; sparse LU (UMFPACK / SparseLU) when refinement does not
   // reach the tolerance. Symbolic analysis once; numeric refactorization per Newton iteration.
@@ -327,14 +362,8 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     return s.max_res < options.residual_tolerance &&
            s.max_grad < options.gradient_tolerance * std::max(1.0, max_abs(s.grad_phi));
   };
-  // Authors' adaptive step rule (RSP_MATH 5.4): beta ~ 1/Lipschitz constant, persists across iterations.
-  double beta = 1.0;
-  const double rho = 0.9;
-  State trial;
-  int it = 0;
-  for (; it < options.max_iterations && !converged(cur); ++it) {
-    const core::SparseMatrix& k = kkt.assemble(cur);
-    const VectorXd b = kkt.rhs(cur);
+  // One KKT solve: LDL^T + refinement, LU when the refinement does not reach 1e-9.
+  auto solve_kkt = [&](const core::SparseMatrix& k, const VectorXd& b, int iteration) {
     VectorXd d;
     double rel = std::numeric_limits<double>::infinity();
     try {
@@ -351,30 +380,103 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
         lu_solver.factorize(k);
       } catch (const Error& e) {
         throw Error(ErrorCode::stage_failed, "rsp: KKT factorization failed at Newton iteration " +
-                                                 std::to_string(it + 1) + " (" + residual_summary(cur) + "): " + e.what());
+                                                 std::to_string(iteration) + " (" + residual_summary(cur) + "): " + e.what());
       }
       d = lu_solver.solve_refined(k, b, 2, kkt_solve_tolerance, &rel);
       ++sol.lu_fallbacks;
     }
     if (!d.allFinite())
       throw Error(ErrorCode::stage_failed, "rsp: KKT solve produced non-finite values at Newton iteration " +
-                                               std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
-    double t;
-    while (true) {
-      t = std::min(1.0, beta / cur.err);
-      trial.x = cur.x + t * d.head(n);
-      trial.lambda = cur.lambda + t * d.tail(mg + ma);
-      kkt.evaluate(trial);
-      const bool ok = std::isfinite(trial.err) &&
-                      (t == 1.0 ? trial.err < cur.err * cur.err / (2.0 * beta) : trial.err < cur.err - beta / 2.0);
-      if (ok) {
-        beta /= rho;
-        break;
+                                               std::to_string(iteration) + " (" + residual_summary(cur) + ")");
+    return d;
+  };
+  // Authors' adaptive step rule (RSP_MATH 5.4): beta ~ 1/Lipschitz constant, persists across iterations.
+  double beta = 1.0;
+  const double rho = 0.9;
+  // Merit fallback state (RSP_MATH 5.4 "Alternative"): penalty nu of Phi + nu ||G||_1 (non-decreasing)
+  // and the last curvature correction.
+  bool merit_mode = false;
+  int slow_steps = 0;
+  double nu = 0.0, last_extra = 0.0;
+  State trial;
+  int it = 0;
+  for (; it < options.max_iterations && !converged(cur); ++it) {
+    double t = 0.0, extra = 0.0;
+    bool merit_step = false;
+    if (!merit_mode) {
+      const core::SparseMatrix& k = kkt.assemble(cur);
+      const VectorXd d = solve_kkt(k, kkt.rhs(cur), it + 1);
+      bool collapsed = false;
+      while (true) {
+        t = std::min(1.0, beta / cur.err);
+        trial.x = cur.x + t * d.head(n);
+        trial.lambda = cur.lambda + t * d.tail(mg + ma);
+        kkt.evaluate(trial);
+        const bool ok = std::isfinite(trial.err) &&
+                        (t == 1.0 ? trial.err < cur.err * cur.err / (2.0 * beta) : trial.err < cur.err - beta / 2.0);
+        if (ok) {
+          beta /= rho;
+          break;
+        }
+        beta *= rho;
+        if (t < 1e-12) {
+          if (!options.merit_fallback)
+            throw Error(ErrorCode::stage_failed, "rsp: line search collapsed (step < 1e-12) at Newton iteration " +
+                                                     std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
+          collapsed = true;
+          break;
+        }
       }
-      beta *= rho;
-      if (t < 1e-12)
-        throw Error(ErrorCode::stage_failed, "rsp: line search collapsed (step < 1e-12) at Newton iteration " +
-                                                 std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
+      slow_steps = !collapsed && t < options.stall_step ? slow_steps + 1 : 0;
+      if (options.merit_fallback && (collapsed || slow_steps >= options.stall_iterations)) {
+        merit_mode = true;
+        if (options.verbose)
+          std::fprintf(stderr, "rsp: authors' step rule %s at iteration %d: switching to the merit line search\n",
+                       collapsed ? "collapsed" : "stalled", it + 1);
+      }
+      if (collapsed) {  // no step taken: redo this iteration with the merit line search
+        merit_step = true;
+      }
+    } else {
+      merit_step = true;
+    }
+    if (merit_step) {
+      // SQP step with an inertia-free curvature test (Chiang & Zavala 2016): increase the proximal term
+      // until dx^T (H + delta' M) dx >= kappa dx^T M dx, so dx is a descent direction of the l1 merit.
+      const double kappa = 1e-6, extra_min = 1e-4, extra_max = 1e12;
+      extra = last_extra / 4 >= extra_min ? last_extra / 4 : 0.0;
+      VectorXd d;
+      while (true) {
+        const core::SparseMatrix& k = kkt.assemble(cur, extra);
+        d = solve_kkt(k, kkt.rhs(cur), it + 1);
+        if (kkt.curvature(k, d) >= kappa * kkt.mass_norm2(d)) break;
+        extra = extra == 0.0 ? extra_min : 8.0 * extra;
+        if (extra > extra_max)
+          throw Error(ErrorCode::stage_failed, "rsp: merit fallback could not make the KKT step a descent direction at "
+                                               "Newton iteration " + std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
+      }
+      last_extra = extra;
+      const VectorXd dx = d.head(n);
+      nu = std::max(nu, 1.5 * max_abs(cur.lambda + d.tail(mg + ma)) + 1e-12);
+      const double phi0 = cur.phi + nu * KktProblem::infeasibility(cur);
+      const double slope = cur.grad_phi.dot(dx) - nu * KktProblem::infeasibility(cur);  // D(merit; dx)
+      t = 1.0;
+      while (true) {
+        trial.x = cur.x + t * dx;
+        trial.lambda = cur.lambda + t * d.tail(mg + ma);
+        kkt.evaluate(trial);
+        const double phi_t = trial.phi + nu * KktProblem::infeasibility(trial);
+        // Armijo on the merit; a full step that halves the KKT residual is also taken (local Newton
+        // phase, avoids the Maratos effect of the l1 merit).
+        const bool ok = std::isfinite(trial.err) &&
+                        (phi_t <= phi0 + 1e-4 * t * std::min(slope, 0.0) || (t == 1.0 && trial.err < 0.5 * cur.err));
+        if (ok) break;
+        t *= 0.5;
+        if (t < 1e-12)
+          throw Error(ErrorCode::stage_failed, "rsp: merit line search collapsed (step < 1e-12) at Newton iteration " +
+                                                   std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
+      }
+      ++sol.merit_steps;
     }
     std::swap(cur, trial);
     RspIteration log;
@@ -385,10 +487,16 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     log.step = t;
     log.objective = cur.phi;
     log.seconds = elapsed();
+    log.merit = merit_step;
+    log.extra_proximal = extra;
     sol.log.push_back(log);
-    if (options.verbose)
-      std::fprintf(stderr, "rsp: it %3d  max|G| %.3e  |grad L| %.3e  |r| %.3e  t %.3g  Phi %.8g  %.2fs\n", log.iteration,
-                   log.max_residual, log.grad_lagrangian, log.kkt_residual, t, log.objective, log.seconds);
+    if (options.verbose) {
+      char tag[64] = "";
+      if (merit_step) std::snprintf(tag, sizeof tag, "  merit (curvature correction %.1e)", extra);
+      std::fprintf(stderr, "rsp: it %3d  max|G| %.3e  |grad L| %.3e  |r| %.3e  t %.3g  Phi %.8g  %.2fs%s\n",
+                   log.iteration, log.max_residual, log.grad_lagrangian, log.kkt_residual, t, log.objective, log.seconds,
+                   tag);
+    }
   }
   sol.linear_solver = solver.backend_name() + (sol.lu_fallbacks > 0 ? " + " + lu_solver.backend_name() : "");
   sol.converged = converged(cur);
@@ -396,13 +504,34 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   sol.max_residual = cur.max_res;
   sol.grad_lagrangian = cur.max_grad;
   sol.objective = cur.phi;
-  if (!sol.converged)
+  if (!sol.converged) {
+    // Locate the worst integrability row (diagnostics: feature configurations the constraints cannot meet).
+    std::ostringstream where;
+    if (mg > 0) {
+      int r = 0;
+      cur.g_res.cwiseAbs().maxCoeff(&r);
+      const int e = sys.row_edges()[r], h0 = topo.edge_h0(e);
+      const int f0 = core::HalfedgeMesh::face(h0);
+      const int f1 = topo.is_boundary_edge(e) ? -1 : core::HalfedgeMesh::face(topo.edge_h1(e));
+      int near_fixed = 0;
+      for (int v : {topo.from(h0), topo.to(h0)})
+        for (const int* c = topo.vertex_corners_begin(v); c != topo.vertex_corners_end(v); ++c)
+          near_fixed += fixed[*c / 3];
+      where.precision(3);
+      where << "; worst row: edge " << e << " (vertices " << topo.from(h0) << ", " << topo.to(h0) << "), |G| = "
+            << std::abs(cur.g_res[r]) << ", faces " << f0 << (fixed[f0] ? " fixed" : " free");
+      if (f1 >= 0) where << " / " << f1 << (fixed[f1] ? " fixed" : " free");
+      where << ", " << near_fixed << " fixed face corners at its end points";
+    }
     throw Error(ErrorCode::stage_failed, "rsp: no convergence after " + std::to_string(it) + " Newton iterations (" +
-                                             residual_summary(cur) + ")");
+                                             residual_summary(cur) + ")" + where.str());
+  }
   VectorXd x = cur.x;
   // Fixed faces hold theta = 0 as linear rows, satisfied to rounding by the refined solves: snap them.
   for (int f = 0; f < nf; ++f)
     if (fixed[f]) x[2 * nv + f] = 0.0;
+  for (int i = 0; i < nv; ++i)
+    if (pinned[i]) x[nv + i] = 0.0;
   if (sol.gauge_u) {  // Phi and G are invariant under constant u: report the area-weighted mean-zero u.
     double su = 0, sa = 0;
     for (int i = 0; i < nv; ++i) su += geom.vertex_area[i] * x[i], sa += geom.vertex_area[i];

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -13,6 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/mesh_generators.h"
+#include "core/mesh_io.h"
 #include "tests/support/bad_meshes.h"
 
 namespace {
@@ -68,6 +71,13 @@ class CliTest : public ::testing::Test {
   }
   Json spot_config(const std::string& output = "res/spot_out.obj") const {
     return {{"version", 1}, {"input", spot()}, {"output", output}, {"cache", {{"dir", "cache"}}}};
+  }
+
+  // A small closed cube (side 2, 4 segments per edge) for the tests that run the whole pipeline
+  // several times (spot takes ~2 s per full run).
+  std::string cube() {
+    if (!fs::exists(at("cube.obj"))) rsp::core::write_obj(at("cube.obj"), rsp::core::make_cube(4));
+    return at("cube.obj");
   }
 
   std::string dir;
@@ -243,14 +253,14 @@ TEST_F(CliTest, SuccessPrintsParametersStagesAndOutput) {
 }
 
 TEST_F(CliTest, InputModeWithDefaultsAndNoCache) {
-  CliRun r = rsp("--input " + quote(spot()) + " --output o.ply --cache-dir mycache --set target.edge_length=0.1");
+  CliRun r = rsp("--input " + quote(cube()) + " --output o.ply --cache-dir mycache --set target.edge_length=0.5");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(at("o.ply")));
   EXPECT_NE(r.err.find("config    <built-in default config>"), std::string::npos);
-  EXPECT_NE(r.err.find("target    edge length 0.1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("target    edge length 0.5"), std::string::npos) << r.err;
   EXPECT_EQ(std::distance(fs::directory_iterator(at("mycache/load")), fs::directory_iterator()), 1);
 
-  CliRun n = rsp("--input " + quote(spot()) + " --output p.obj --cache-dir other --no-cache");
+  CliRun n = rsp("--input " + quote(cube()) + " --output p.obj --cache-dir other --no-cache --set target.faces=24");
   ASSERT_EQ(n.status, 0) << n.err;
   EXPECT_TRUE(fs::exists(at("p.obj")));
   EXPECT_FALSE(fs::exists(at("other")));
@@ -294,8 +304,8 @@ TEST_F(CliTest, BundledExampleConfigIsValid) {
 
 TEST_F(CliTest, TwoConcurrentProcessesOnOneCacheDir) {
   for (int round = 0; round < 3; ++round) {
-    std::string set = " --set stages.load.degenerate_area_relative=" + std::to_string(round + 1) + "e-13";
-    std::string base = quote(RSP_REMESH_BINARY) + " --input " + quote(spot()) + " --cache-dir shared -q" + set;
+    std::string set = " --set stages.load.degenerate_area_relative=" + std::to_string(round + 1) + "e-13 --set target.faces=96";
+    std::string base = quote(RSP_REMESH_BINARY) + " --input " + quote(cube()) + " --cache-dir shared -q" + set;
     std::string script = "cd " + quote(dir) + " && (" + base + " --output a" + std::to_string(round) +
                          ".obj & pa=$!; " + base + " --output b" + std::to_string(round) +
                          ".obj & pb=$!; wait $pa; ea=$?; wait $pb; eb=$?; echo $ea $eb > codes)";
@@ -312,7 +322,7 @@ TEST_F(CliTest, TwoConcurrentProcessesOnOneCacheDir) {
     ++entries;
   }
   EXPECT_EQ(entries, 3);
-  CliRun r = rsp("--input " + quote(spot()) + " --cache-dir shared --output c.obj --set stages.load.degenerate_area_relative=1e-13");
+  CliRun r = rsp("--input " + quote(cube()) + " --cache-dir shared --output c.obj --set stages.load.degenerate_area_relative=1e-13");
   EXPECT_NE(r.err.find("(cached)"), std::string::npos) << r.err;
 }
 
@@ -320,27 +330,37 @@ TEST_F(CliTest, TwoConcurrentProcessesOnOneCacheDir) {
 TEST_F(CliTest, ExampleConfigRunsEveryStageAndPrintsDebugObjs) {
   const std::string example = quote(std::string(RSP_SOURCE_DIR) + "/examples/spot.json");
   CliRun r = rsp(example + " --output o.obj --cache-dir c --set stages.features.write_debug_obj=true"
-                 " --set stages.frame_field.write_debug_obj=true");
+                 " --set stages.frame_field.write_debug_obj=true --set stages.cut.write_debug_obj=true"
+                 " --set stages.integrate.write_debug_obj=true");
   ASSERT_EQ(r.status, 0) << r.err;
   std::smatch m;
-  for (const char* stage : {"load", "features", "frame_field"}) {
+  for (const char* stage : {"load", "features", "frame_field", "rsp", "cut", "integrate", "quantize", "extract"}) {
     std::regex line(std::string("\\n") + stage + " +[0-9.]+ s  \\(computed\\)  [^\\n]+");
     EXPECT_TRUE(std::regex_search(r.err, m, line)) << stage << "\n" << r.err;
   }
   EXPECT_NE(r.err.find(" sharp edges ("), std::string::npos) << r.err;
   EXPECT_TRUE(std::regex_search(r.err, m, std::regex("frame_field .*smooth, ([0-9]+) cone\\(s\\)"))) << r.err;
-  std::regex debug("debug OBJ: (" + at("c") + "/(features|frame_field)/[0-9a-f]{64}/[a-z_]+\\.obj)");
+  std::regex debug("debug OBJ: (" + at("c") + "/(features|frame_field|cut|integrate)/[0-9a-f]{64}/[a-z_]+\\.obj)");
   int debug_files = 0;
   for (auto it = std::sregex_iterator(r.err.begin(), r.err.end(), debug); it != std::sregex_iterator(); ++it) {
     EXPECT_TRUE(fs::exists((*it)[1].str())) << (*it)[1];
     ++debug_files;
   }
-  EXPECT_EQ(debug_files, 2) << r.err;
-  EXPECT_NE(r.err.find("output    written to " + at("o.obj") + " (mesh of stage features)"), std::string::npos)
+  EXPECT_EQ(debug_files, 4) << r.err;
+  EXPECT_NE(r.err.find("output    written to " + at("o.obj") + " (mesh of stage extract)"), std::string::npos)
       << r.err;
   Json report = Json::parse(slurp(at("o.report.json")));
-  EXPECT_EQ(report["output_stage"], "features");
-  ASSERT_EQ(report["stages"].size(), 3u);
+  EXPECT_EQ(report["output_stage"], "extract");
+  ASSERT_EQ(report["stages"].size(), 8u);
+  // spot: a pure quad mesh, genus 0 kept, with the quad count quantize planned: the 3000 of the
+  // target, or about twice that per sqrt(2) scale growth step quantize needed for a valid map.
+  const Json& metrics = report["stages"][7]["summary"]["metrics"];
+  EXPECT_DOUBLE_EQ(metrics["quad_fraction"].get<double>(), 1.0);
+  EXPECT_EQ(metrics["euler_output"], 2);
+  EXPECT_EQ(metrics["num_faces"], report["stages"][6]["summary"]["expected_quads"]);
+  const int growth_steps = report["stages"][6]["summary"]["scale_steps"].get<int>();
+  EXPECT_LE(growth_steps, 2);
+  EXPECT_NEAR(metrics["face_count_ratio"].get<double>(), std::pow(2.0, growth_steps), 0.15 * std::pow(2.0, growth_steps));
   EXPECT_EQ(report["stages"][2]["stage"], "frame_field");
   EXPECT_EQ(report["stages"][2]["summary"]["index_sum"], 2.0);  // spot: genus 0
 

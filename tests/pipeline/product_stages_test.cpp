@@ -20,6 +20,7 @@
 #include "pipeline/features_adapter.h"
 #include "pipeline/frame_field_adapter.h"
 #include "pipeline/frame_field_artifact.h"
+#include "pipeline/load_adapter.h"
 #include "pipeline/product.h"
 #include "pipeline/runner.h"
 #include "pipeline_test_util.h"
@@ -254,7 +255,8 @@ class StagesConfigTest : public ::testing::Test {
 };
 
 TEST_F(StagesConfigTest, TablesCoverEveryOptionWithDefaults) {
-  EXPECT_EQ(registry.stage_names(), (std::vector<std::string>{"load", "features", "frame_field"}));
+  EXPECT_EQ(registry.stage_names(), (std::vector<std::string>{"load", "features", "frame_field", "rsp", "cut",
+                                                               "integrate", "quantize", "extract"}));
   Config c = load(R"({"version": 1})");
   const Json& fo = c.stage_options("features");
   EXPECT_EQ(fo.size(), pipeline::features_options_table().specs().size());
@@ -342,12 +344,22 @@ TEST_F(StagesConfigTest, IntegerPairsAndOptionalPath) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Pipeline runs on a small cube (fast: ~200 triangles after refinement)
+// Pipeline runs on a small cube (fast: ~200 triangles after refinement), on the first three stages
+// of the product (load, features, frame_field): the output is then the refined mesh of `features`,
+// the last stage with a mesh. The whole product pipeline is tested in full_pipeline_test.cpp.
+
+pipeline::StageRegistry first_three_stages() {
+  pipeline::StageRegistry registry;
+  pipeline::register_load_stage(registry);
+  pipeline::register_features_stage(registry);
+  pipeline::register_frame_field_stage(registry);
+  return registry;
+}
 
 class StagesPipelineTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    registry = pipeline::product_registry();
+    registry = first_three_stages();
     core::set_log_level(core::LogLevel::quiet);
     input = dir / "cube.obj";
     core::write_obj(input, user_cube(3));

@@ -370,6 +370,7 @@ TEST(RspSolver, AgreesWithPrototypeOnSpherifiedCube) {
     EXPECT_NEAR(std::cos(2 * (s.field.face_angle[f] - proto["phi"][f])), turns % 2 ? -1.0 : 1.0, 1e-12);
 
   RspOptions o = quiet_options();  // defaults: isometric (w = 0.5), eps = 1e-2, proximal 1e-8
+  o.pin_odd_cones = false;         // the prototype's formulation: v free at the 8 odd cones
   const RspSolution sol = stages::solve_rsp(s.topo, s.geom, s.field, s.constrained, o);
   ASSERT_TRUE(sol.converged);
   double du = 0, dv = 0, dt = 0;

@@ -1,0 +1,137 @@
+#include "pipeline/extract_adapter.h"
+
+#include <cstdio>
+
+#include "pipeline/config.h"
+#include "pipeline/extract_artifact.h"
+#include "pipeline/feature_mesh_artifact.h"
+#include "pipeline/goals.h"
+#include "pipeline/quantize_artifact.h"
+
+namespace rsp::pipeline {
+using extract::ExtractOptions;
+using extract::MetricsOptions;
+using O = ExtractStageOptions;
+
+const OptionTable<ExtractStageOptions>& extract_options_table() {
+  static const auto table =
+      OptionTable<O>("extract")
+          .boolean("allow_folds", &ExtractOptions::allow_folds,
+                   "Trace through negatively oriented uv triangles when no grid point lies in a fold (QEx); false: "
+                   "any negative triangle fails the stage.")
+          .number("transition_tolerance", &ExtractOptions::transition_tolerance,
+                  "Max mismatch of the uvs across an edge under its integer transition (uv units).",
+                  Range::greater_than(0.0))
+          .number("snap_tolerance", &ExtractOptions::snap_tolerance,
+                  "Feature/boundary iso-coordinates within this of an integer are snapped (uv units).",
+                  Range::at_least(0.0))
+          .integer<int>("max_trace_steps", &ExtractOptions::max_trace_steps,
+                        "Triangles one grid edge may cross before the trace gives up.", Range::at_least(1))
+          .boolean("require_uv_area_match", &ExtractOptions::require_uv_area_match,
+                   "Fail unless the quad count equals the summed uv area of the integer-grid map.")
+          .path("failure_output_prefix", &ExtractOptions::failure_output_prefix,
+                "If set and the stage fails: write <prefix>_partial.obj and <prefix>_report.txt; \"\" for none.")
+          .number("histogram_bin_degrees", &MetricsOptions::histogram_bin_degrees,
+                  "Metrics: bin width of the corner-angle-deviation histogram (0..90 degrees).",
+                  Range::open_closed(0.0, 90.0))
+          .number("sample_spacing", &MetricsOptions::sample_spacing,
+                  "Metrics: surface sample spacing for the distances, fraction of the bounding-box diagonal.",
+                  Range::greater_than(0.0))
+          .integer<int>("max_samples_per_triangle", &MetricsOptions::max_samples_per_triangle,
+                        "Metrics: cap of distance samples per triangle.", Range::at_least(1))
+          .integer<long long>("max_distance_samples", &MetricsOptions::max_distance_samples,
+                              "Metrics: distance samples per direction; the spacing widens to stay below.",
+                              Range::at_least(1))
+          .number("feature_tolerance", &MetricsOptions::feature_tolerance,
+                  "Metrics: an input feature point is covered within this fraction of the diagonal of a quad edge.",
+                  Range::greater_than(0.0));
+  return table;
+}
+
+namespace {
+
+std::string describe_extract(const Json& s) {
+  if (!s.contains("quads")) return "";
+  const Json& m = s.value("metrics", Json::object());
+  const Json& a = m.value("angle_deviation_deg", Json::object());
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "%d quads (target %d), quad fraction %.3g, %d+%d irregular vertices, corner angle deviation median "
+                "%.2f / mean %.2f / p95 %.2f / max %.2f deg, scaled Jacobian min %.3f, Hausdorff %.2e, chi %d -> %d",
+                s.value("quads", 0), m.value("target_faces", 0), m.value("quad_fraction", 0.0),
+                m.value("interior_irregular", 0), m.value("boundary_irregular", 0), a.value("median", 0.0),
+                a.value("mean", 0.0), a.value("p95", 0.0), a.value("max", 0.0), m.value("scaled_jacobian_min", 0.0),
+                m.value("hausdorff", 0.0), m.value("euler_input", 0), m.value("euler_output", 0));
+  return buf;
+}
+
+double surface_area(const core::Mesh& m) {
+  double a = 0.0;
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const core::Vec3 p0 = m.vertices.row(m.triangles(f, 0)).transpose();
+    const core::Vec3 p1 = m.vertices.row(m.triangles(f, 1)).transpose();
+    const core::Vec3 p2 = m.vertices.row(m.triangles(f, 2)).transpose();
+    a += 0.5 * (p1 - p0).cross(p2 - p0).norm();
+  }
+  return a;
+}
+
+}  // namespace
+
+void register_extract_stage(StageRegistry& registry) {
+  registry.add_codec(extract_artifact_codec());
+  StageDef s;
+  s.name = "extract";
+  s.version = 1;
+  s.options = &extract_options_table();
+  s.inputs = {"features", "quantize"};
+  s.output = kExtractArtifactType;
+  s.doc = "QEx-style extraction of the pure quad mesh from the integer-grid map, topology checks and quality "
+          "metrics (QUANTIZE_EXTRACT 2, 6.5-6.7, 8).";
+  // The metrics compare the quad count with the target.
+  s.external_key = [](const Config& config) { return Json{{"target", config.target.to_json()}}; };
+  s.run = [](StageContext& ctx) -> ArtifactPtr {
+    const ExtractStageOptions options = extract_options_table().to_struct(ctx.options);
+    const auto& fma = artifact_value<FeatureMeshArtifact>(ctx.inputs.at(0), "features");
+    const auto& qa = artifact_value<QuantizeArtifact>(ctx.inputs.at(1), "quantize");
+    // Extract in the user's units (uv is unchanged by the similarity transform).
+    quantize::IntegerGridMap igm = qa.igm;
+    for (int i = 0; i < igm.mesh.num_vertices(); ++i) {
+      const core::Vec3 x = igm.mesh.vertices.row(i).transpose();
+      igm.mesh.vertices.row(i) = qa.transform.to_user(x).transpose();
+    }
+    extract::ExtractResult r = extract::extract_quad_mesh(igm, options);
+    const stages::FeatureMesh input = feature_mesh_in_user_units(fma);
+    MetricsOptions mo = options;
+    mo.target_faces = int(derive_goals(ctx.config.target, surface_area(input.mesh)).faces);
+    const extract::QuadMetrics metrics =
+        extract::compute_quad_metrics(r.mesh, input.mesh, input.edge_constrained, mo);
+    const extract::ExtractReport& e = r.report;
+    ExtractArtifact out;
+    out.mesh = std::move(r.mesh);
+    out.metrics = quad_metrics_json(metrics);
+    out.report_text = e.summary();
+    ctx.summary = {{"quads", e.num_quads},
+                   {"vertices", out.mesh.num_vertices()},
+                   {"feature_edges", int(out.mesh.feature_edges.size())},
+                   {"uv_area", e.uv_area},
+                   {"faces_positive", e.num_faces_positive},
+                   {"faces_negative", e.num_faces_negative},
+                   {"faces_degenerate", e.num_faces_degenerate},
+                   {"max_transition_residual", e.max_transition_residual},
+                   {"max_corner_shift", e.max_corner_shift},
+                   {"snapped", e.num_snapped},
+                   {"grid_vertices", e.grid_vertices_on_face + e.grid_vertices_on_edge + e.grid_vertices_on_vertex},
+                   {"traces_through_folds", e.num_traces_through_folds},
+                   {"faces_rejected", e.num_faces_rejected},
+                   {"cone_valence_mismatches", e.cone_valence_mismatches},
+                   {"metrics", out.metrics},
+                   {"metrics_file", kMetricsFile},
+                   {"report_file", kExtractReportFile}};
+    return make_artifact(std::move(out));
+  };
+  s.describe = describe_extract;
+  registry.add_stage(std::move(s));
+}
+
+}  // namespace rsp::pipeline

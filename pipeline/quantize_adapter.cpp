@@ -1,0 +1,106 @@
+#include "pipeline/quantize_adapter.h"
+
+#include <cstdio>
+
+#include "pipeline/config.h"
+#include "pipeline/feature_mesh_artifact.h"
+#include "pipeline/frame_field_artifact.h"
+#include "pipeline/integrate_artifact.h"
+#include "pipeline/quantize_artifact.h"
+#include "quantize/from_integrate.h"
+
+namespace rsp::pipeline {
+using quantize::QuantizeOptions;
+
+const OptionTable<QuantizeOptions>& quantize_options_table() {
+  static const auto table =
+      OptionTable<QuantizeOptions>("quantize")
+          .number("uv_scale", &QuantizeOptions::uv_scale,
+                  "Explicit uv scale (quads per unit of the normalized uv); overrides the config target when > 0.",
+                  Range::at_least(0.0))
+          .integer<int>("max_scale_steps", &QuantizeOptions::max_scale_steps,
+                        "Grow the scale by sqrt(2) at most this many times until the integer-grid map is valid.",
+                        Range::between(0, 64))
+          .number("multiple_rounding_threshold", &QuantizeOptions::multiple_rounding_threshold,
+                  "Greedy rounding: round several integers together while their summed residue stays below this.",
+                  Range::between(0.0, 1.0))
+          .number("min_batch_fraction", &QuantizeOptions::min_batch_fraction,
+                  "Greedy rounding: round at least this fraction of the open integers of a class per solve.",
+                  Range::between(0.0, 1.0))
+          .integer<int>("stiffening_iterations", &QuantizeOptions::stiffening_iterations,
+                        "Re-solves with the integers fixed and the weights of non-positive faces raised.",
+                        Range::between(0, 1000))
+          .number("stiffening_factor", &QuantizeOptions::stiffening_factor,
+                  "Weight multiplier per stiffening iteration.", Range::at_least(1.0))
+          .boolean("round_cut_nodes", &QuantizeOptions::round_cut_nodes,
+                   "Also put cut branch points on integer points.")
+          .integer<int>("parity_guard_max_class", &QuantizeOptions::parity_guard_max_class,
+                        "Parity-conflict guard for cones (0), cut nodes (1), features (2); -1 disables it (slow "
+                        "above ~1k faces).",
+                        Range::between(-1, 2))
+          .number("integer_tolerance", &QuantizeOptions::integer_tolerance,
+                  "Max distance to an integer accepted before snapping.", Range::open_closed(0.0, 0.5));
+  return table;
+}
+
+QuantizeOptions quantize_options_for(const Json& resolved, const Config& config, double transform_scale) {
+  QuantizeOptions o = quantize_options_table().to_struct(resolved);
+  if (config.target.kind == TargetSpec::Kind::faces) {
+    o.target_faces = double(config.target.faces);
+  } else {
+    o.target_edge_length = config.target.edge_length * transform_scale;  // x_normalized = scale * x_user
+  }
+  return o;
+}
+
+namespace {
+
+std::string describe_quantize(const Json& s) {
+  if (!s.contains("expected_quads")) return "";
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "%lld quads expected (target %.0f), scale %.4g after %d growth step(s), %d integer variables, "
+                "%d rounding solves, flips %d -> %d",
+                s.value("expected_quads", 0LL), s.value("target_quads", 0.0), s.value("final_scale", 0.0),
+                s.value("scale_steps", 0), s.value("num_integer_variables", 0), s.value("num_rounding_solves", 0),
+                s.value("flips_before", 0), s.value("flips_after", 0));
+  return buf;
+}
+
+}  // namespace
+
+void register_quantize_stage(StageRegistry& registry) {
+  registry.add_codec(quantize_artifact_codec());
+  StageDef s;
+  s.name = "quantize";
+  s.version = 1;
+  s.options = &quantize_options_table();
+  s.inputs = {"features", "frame_field", "integrate"};
+  s.output = kQuantizeArtifactType;
+  s.doc = "Integer-grid map at the target quad size: greedy rounding of cones, features and cut transitions "
+          "with re-solves, growing the scale until the map is valid (QUANTIZE_EXTRACT 3.5, 6.3).";
+  s.external_key = [](const Config& config) { return Json{{"target", config.target.to_json()}}; };
+  s.run = [](StageContext& ctx) -> ArtifactPtr {
+    const auto& fma = artifact_value<FeatureMeshArtifact>(ctx.inputs.at(0), "features");
+    const auto& field = artifact_value<FrameFieldArtifact>(ctx.inputs.at(1), "frame_field").field;
+    const auto& integ = artifact_value<IntegrateArtifact>(ctx.inputs.at(2), "integrate");
+    const QuantizeOptions options = quantize_options_for(ctx.options, ctx.config, fma.transform.scale);
+    const quantize::SeamlessMap map =
+        quantize::seamless_map_from_integrate(fma.features.mesh, integ.param, fma.features.edge_constrained, field);
+    quantize::QuantizeResult r = quantize::quantize_seamless_map(map, options);
+    QuantizeArtifact out;
+    out.igm = std::move(r.igm);
+    out.transform = fma.transform;
+    out.report = quantize_report_json(r.report, r.validity);
+    ctx.summary = out.report;
+    ctx.summary.erase("attempts");
+    ctx.summary["num_attempts"] = r.report.attempts.size();
+    ctx.summary["valid"] = r.validity.valid;
+    ctx.summary["report_file"] = kQuantizeReportFile;
+    return make_artifact(std::move(out));
+  };
+  s.describe = describe_quantize;
+  registry.add_stage(std::move(s));
+}
+
+}  // namespace rsp::pipeline
