@@ -1,13 +1,12 @@
 #include "pipeline/extract_artifact.h"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <filesystem>
 #include <vector>
 
 #include "core/error.h"
 #include "pipeline/binary_io_extra.h"
+#include "pipeline/output_file.h"
 
 namespace rsp::pipeline {
 namespace fs = std::filesystem;
@@ -113,30 +112,12 @@ std::string metrics_path_for(const std::string& output) {
 }
 
 void write_quad_mesh_output(const std::string& path, const extract::QuadMesh& mesh) {
-  std::string ext = fs::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  const std::string tmp = (fs::path(path).parent_path() /
-                           (".tmp-" + std::to_string(::getpid()) + "-" + fs::path(path).filename().string()))
-                              .string();
-  try {
-    if (ext == ".obj") {
+  write_output_file(path, [&](const std::string& tmp, const std::string& ext) {
+    if (ext == ".obj")
       extract::write_quad_obj(tmp, mesh);
-    } else if (ext == ".ply") {
+    else
       extract::write_quad_ply(tmp, mesh);
-    } else {
-      throw Error(ErrorCode::bad_config, "output: unsupported extension '" + ext + "' (use .obj or .ply)");
-    }
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error(ErrorCode::io, "cannot write output " + path + ": " + ec.message());
-  }
+  });
 }
 
 ArtifactCodec extract_artifact_codec() {

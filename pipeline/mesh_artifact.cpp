@@ -1,7 +1,5 @@
 #include "pipeline/mesh_artifact.h"
 
-#include <unistd.h>
-
 #include <cctype>
 #include <cstdint>
 #include <cstdio>
@@ -11,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/mesh_io.h"
+#include "pipeline/output_file.h"
 
 namespace rsp::pipeline {
 namespace fs = std::filesystem;
@@ -110,31 +109,12 @@ void write_mesh_in_user_units(const std::string& path, const MeshArtifact& a) {
     core::Vec3 x = a.mesh.vertices.row(i).transpose();
     user.vertices.row(i) = a.transform.to_user(x).transpose();
   }
-  std::string ext = fs::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  // Write next to the destination and rename, so a reader never sees a half-written output.
-  std::string tmp = (fs::path(path).parent_path() /
-                     (".tmp-" + std::to_string(::getpid()) + "-" + fs::path(path).filename().string()))
-                        .string();
-  try {
-    if (ext == ".obj") {
+  write_output_file(path, [&](const std::string& tmp, const std::string& ext) {
+    if (ext == ".obj")
       core::write_obj(tmp, user);
-    } else if (ext == ".ply") {
+    else
       core::write_ply(tmp, user);
-    } else {
-      throw Error(ErrorCode::bad_config, "output: unsupported extension '" + ext + "' (use .obj or .ply)");
-    }
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error(ErrorCode::io, "cannot write output " + path + ": " + ec.message());
-  }
+  });
 }
 
 ArtifactCodec mesh_artifact_codec() {
