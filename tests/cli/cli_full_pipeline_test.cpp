@@ -15,54 +15,23 @@
 
 #include "core/mesh_generators.h"
 #include "core/mesh_io.h"
+#include "tests/cli/cli_fixture.h"
 
 namespace {
 namespace fs = std::filesystem;
+using rsp::testing::CliRun;
+using rsp::testing::quote;
+using rsp::testing::slurp;
 using Json = nlohmann::json;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
-
-class CliFullPipelineTest : public ::testing::Test {
+class CliFullPipelineTest : public rsp::testing::CliScratchTest {
  protected:
   void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "rsp-cli-full-XXXXXX").string();
-    ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
-    dir = tmpl;
+    CliScratchTest::SetUp();
     // A closed cube (side 2, 4 segments per edge) and a sphere, written by the test.
     rsp::core::write_obj(at("cube.obj"), rsp::core::make_cube(4));
     rsp::core::write_obj(at("sphere.obj"), rsp::core::make_icosphere(2));
   }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string at(const std::string& name) const { return (fs::path(dir) / name).string(); }
-  CliRun rsp(const std::string& args) {
-    std::string cmd = "cd " + quote(dir) + " && " + quote(RSP_REMESH_BINARY) + " " + args + " >" +
-                      quote(at(".stdout")) + " 2>" + quote(at(".stderr"));
-    int rc = std::system(cmd.c_str());
-    CliRun r;
-    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    r.out = slurp(at(".stdout"));
-    r.err = slurp(at(".stderr"));
-    return r;
-  }
-  std::string dir;
 };
 
 // Counts of an OBJ: faces by vertex count.

@@ -16,55 +16,21 @@
 #include "core/error.h"
 #include "core/mesh_generators.h"
 #include "core/mesh_io.h"
+#include "tests/cli/cli_fixture.h"
 #include "tests/support/bad_meshes.h"
 
 namespace {
 namespace fs = std::filesystem;
+using rsp::testing::CliRun;
+using rsp::testing::quote;
+using rsp::testing::slurp;
 using Json = nlohmann::json;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 void spit(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 std::string spot() { return std::string(RSP_SOURCE_DIR) + "/examples/spot.obj"; }
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
-
-class CliTest : public ::testing::Test {
+class CliTest : public rsp::testing::CliScratchTest {
  protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "rsp-cli-test-XXXXXX").string();
-    ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
-    dir = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string at(const std::string& name) const { return (fs::path(dir) / name).string(); }
-
-  // Runs rsp-remesh with `args` (already quoted) in the scratch directory.
-  CliRun rsp(const std::string& args) {
-    std::string cmd = "cd " + quote(dir) + " && " + quote(RSP_REMESH_BINARY) + " " + args + " >" +
-                      quote(at(".stdout")) + " 2>" + quote(at(".stderr"));
-    int rc = std::system(cmd.c_str());
-    CliRun r;
-    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    r.out = slurp(at(".stdout"));
-    r.err = slurp(at(".stderr"));
-    return r;
-  }
   std::string write_config(const Json& j, const std::string& name = "c.json") {
     spit(at(name), j.dump(2));
     return at(name);
@@ -79,8 +45,6 @@ class CliTest : public ::testing::Test {
     if (!fs::exists(at("cube.obj"))) rsp::core::write_obj(at("cube.obj"), rsp::core::make_cube(4));
     return at("cube.obj");
   }
-
-  std::string dir;
 };
 
 TEST_F(CliTest, HelpAndVersion) {
