@@ -6,6 +6,17 @@
 
 namespace rsp::core {
 
+double surface_area(const Mesh& mesh) {
+  double area = 0.0;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const Vec3 a = mesh.vertices.row(mesh.triangles(f, 0)).transpose();
+    const Vec3 b = mesh.vertices.row(mesh.triangles(f, 1)).transpose();
+    const Vec3 c = mesh.vertices.row(mesh.triangles(f, 2)).transpose();
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  return area;
+}
+
 NormalizeTransform normalize_area(Mesh& mesh) {
   NormalizeTransform t;
   double area = 0.0;

@@ -30,6 +30,9 @@ struct NormalizeTransform {
   double length_to_user(double l) const { return l / scale; }
 };
 
+// Sum of the triangle areas.
+double surface_area(const Mesh& mesh);
+
 // Translates to the area-weighted centroid and scales to total area 1.
 NormalizeTransform normalize_area(Mesh& mesh);
 

@@ -65,17 +65,6 @@ std::string describe_extract(const Json& s) {
   return buf;
 }
 
-double surface_area(const core::Mesh& m) {
-  double a = 0.0;
-  for (int f = 0; f < m.num_faces(); ++f) {
-    const core::Vec3 p0 = m.vertices.row(m.triangles(f, 0)).transpose();
-    const core::Vec3 p1 = m.vertices.row(m.triangles(f, 1)).transpose();
-    const core::Vec3 p2 = m.vertices.row(m.triangles(f, 2)).transpose();
-    a += 0.5 * (p1 - p0).cross(p2 - p0).norm();
-  }
-  return a;
-}
-
 }  // namespace
 
 void register_extract_stage(StageRegistry& registry) {
@@ -103,7 +92,7 @@ void register_extract_stage(StageRegistry& registry) {
     extract::ExtractResult r = extract::extract_quad_mesh(igm, options);
     const stages::FeatureMesh input = feature_mesh_in_user_units(fma);
     MetricsOptions mo = options;
-    mo.target_faces = int(derive_goals(ctx.config.target, surface_area(input.mesh)).faces);
+    mo.target_faces = int(derive_goals(ctx.config.target, core::surface_area(input.mesh)).faces);
     const extract::QuadMetrics metrics =
         extract::compute_quad_metrics(r.mesh, input.mesh, input.edge_constrained, mo);
     const extract::ExtractReport& e = r.report;

@@ -35,14 +35,7 @@ const OptionTable<LoadOptions>& load_options_table() {
 namespace {
 
 double user_surface_area(const core::Mesh& mesh, const core::NormalizeTransform& t) {
-  double area = 0.0;
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    core::Vec3 a = mesh.vertices.row(mesh.triangles(f, 0)).transpose();
-    core::Vec3 b = mesh.vertices.row(mesh.triangles(f, 1)).transpose();
-    core::Vec3 c = mesh.vertices.row(mesh.triangles(f, 2)).transpose();
-    area += 0.5 * (b - a).cross(c - a).norm();
-  }
-  return area / (t.scale * t.scale);
+  return core::surface_area(mesh) / (t.scale * t.scale);
 }
 
 }  // namespace

@@ -18,17 +18,6 @@
 namespace rsp::stages {
 namespace {
 
-double total_area(const core::Mesh& m) {
-  double a = 0.0;
-  for (int f = 0; f < m.num_faces(); ++f) {
-    const core::Vec3 p0 = m.vertices.row(m.triangles(f, 0)).transpose();
-    const core::Vec3 p1 = m.vertices.row(m.triangles(f, 1)).transpose();
-    const core::Vec3 p2 = m.vertices.row(m.triangles(f, 2)).transpose();
-    a += 0.5 * (p1 - p0).cross(p2 - p0).norm();
-  }
-  return a;
-}
-
 // The two refinement invariants (RSP_MATH 3.3) plus "only splits": same positions, same area,
 // same Euler characteristic, same constrained edges.
 void expect_refined(const core::Mesh& input, const FeatureMesh& fm) {
@@ -61,7 +50,7 @@ void expect_refined(const core::Mesh& input, const FeatureMesh& fm) {
   ASSERT_GE(fm.mesh.num_vertices(), input.num_vertices());
   EXPECT_EQ(fm.num_input_vertices, input.num_vertices());
   EXPECT_EQ((fm.mesh.vertices.topRows(input.num_vertices()) - input.vertices).cwiseAbs().maxCoeff(), 0.0);
-  EXPECT_NEAR(total_area(fm.mesh), total_area(input), 1e-12 * total_area(input));
+  EXPECT_NEAR(core::surface_area(fm.mesh), core::surface_area(input), 1e-12 * core::surface_area(input));
   const core::HalfedgeMesh in_topo(input.triangles, input.num_vertices());
   EXPECT_EQ(topo.euler_characteristic(), in_topo.euler_characteristic());
 }
