@@ -23,6 +23,12 @@ using stages::RspPrescribedQuantity;
 const OptionTable<RspOptions>& rsp_options_table() {
   static const auto table =
       OptionTable<RspOptions>("rsp")
+          .enumeration<stages::RspMethod>("method", &RspOptions::method,
+                                          {{"newton", stages::RspMethod::newton},
+                                           {"reference_frame", stages::RspMethod::reference_frame}},
+                                          "newton: the RSP solve. reference_frame: no solve (u = v = theta = 0), the "
+                                          "raw feature-aligned reference frame goes to integration as it is; a "
+                                          "quality baseline, not for production.")
           .number("distortion", &RspOptions::distortion,
                   "Weight of the distortion term 2[(1-w) sum A u^2 + w sum A v^2] (paper 5.1.1).", Range::at_least(0.0))
           .number("distortion_weight", &RspOptions::distortion_weight,
@@ -81,6 +87,7 @@ const OptionTable<RspOptions>& rsp_options_table() {
 namespace {
 
 std::string describe_rsp(const Json& s) {
+  if (s.value("method", std::string()) == "reference_frame") return "no solve (method reference_frame): u = v = theta = 0";
   if (!s.contains("iterations")) return "";
   char buf[256];
   std::snprintf(buf, sizeof buf,
@@ -123,6 +130,16 @@ void register_rsp_stage(StageRegistry& registry) {
     }
     const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
     const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
+    if (options.method == stages::RspMethod::reference_frame) {
+      RspArtifact out;
+      out.solution.u.assign(fm.mesh.num_vertices(), 0.0);
+      out.solution.v.assign(fm.mesh.num_vertices(), 0.0);
+      out.solution.theta.assign(fm.mesh.num_faces(), 0.0);
+      out.solution.num_unknowns = 2 * fm.mesh.num_vertices() + fm.mesh.num_faces();
+      out.solution.linear_solver = "none";
+      ctx.summary = {{"method", "reference_frame"}, {"converged", false}, {"iterations", 0}};
+      return make_artifact(std::move(out));
+    }
     RspArtifact out{stages::solve_rsp(topo, geom, field, fm.edge_constrained, options, targets)};
     const stages::RspSolution& r = out.solution;
     if (!r.converged) {  // solve_rsp throws on failure; guard the contract anyway

@@ -21,7 +21,15 @@ enum class RspPrescribedQuantity {
   u_plus_v,   // log tangent length
 };
 
+// What the stage computes.
+enum class RspMethod {
+  newton,           // the RSP solve: Newton on the KKT system (default)
+  reference_frame,  // no solve: u = v = theta = 0, the raw feature-aligned reference frame is handed to
+                    // integration as it is (a quality baseline for benchmarks and the CI gate, issue 7)
+};
+
 struct RspOptions {
+  RspMethod method = RspMethod::newton;
   // Objective Phi: weighted sum of the terms below (paper 5.1.1, 5.1.2, 6.4.2, 6.6; RSP_MATH 5.1).
   double distortion = 1.0;          // weight of 2[(1-w) sum A_i u_i^2 + w sum A_i v_i^2]
   double distortion_weight = 0.5;   // w in [0,1]: 0 area-preserving, 0.5 isometric, 1 conformal
