@@ -337,7 +337,7 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   for (auto it = c.stage_options("rsp").begin(); it != c.stage_options("rsp").end(); ++it) rsp_keys.push_back(it.key());
   EXPECT_EQ(rsp_keys, (std::vector<std::string>{"alignment", "boundary_mode", "chebyshev", "curvature", "distortion",
                                                  "distortion_weight", "gradient_tolerance", "max_iterations",
-                                                 "merit_fallback", "pin_odd_cones", "prescribed_quantity",
+                                                 "merit_fallback", "method", "pin_odd_cones", "prescribed_quantity",
                                                  "prescribed_value", "proximal", "regularizer", "residual_tolerance",
                                                  "stall_iterations", "stall_step", "verbose"}));
   EXPECT_EQ(ro.pin_odd_cones, rd.pin_odd_cones);
