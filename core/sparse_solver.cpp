@@ -6,6 +6,12 @@
 
 #include "core/error.h"
 
+#ifdef RSP_HAVE_OPENBLAS
+#include <cstdlib>
+extern "C" char* openblas_get_corename(void);
+extern "C" void openblas_set_num_threads(int num_threads);
+#endif
+
 #ifdef RSP_HAVE_SUITESPARSE
 #include <Eigen/CholmodSupport>
 #include <Eigen/UmfPackSupport>
@@ -34,6 +40,16 @@ struct SparseSolver::Impl {
 };
 
 SparseSolver::SparseSolver(SolverKind kind) : kind_(kind), impl_(std::make_unique<Impl>()) {
+#ifdef RSP_HAVE_OPENBLAS
+  // One BLAS thread unless OPENBLAS_NUM_THREADS says otherwise: on the shared 2-core machines
+  // OpenBLAS's spinning worker threads cost 2.5x CPU time in the supernodal factorization (50k-face
+  // rsp solve: 19.7 s against 7.7 s CPU, measured under load).
+  static const bool threads_set = [] {
+    if (!std::getenv("OPENBLAS_NUM_THREADS")) openblas_set_num_threads(1);
+    return true;
+  }();
+  (void)threads_set;
+#endif
   if (kind == SolverKind::spd) {
     impl_->spd = std::make_unique<Impl::Spd>();
 #ifdef RSP_HAVE_SUITESPARSE
@@ -53,6 +69,39 @@ SparseSolver::SparseSolver(SolverKind kind) : kind_(kind), impl_(std::make_uniqu
     impl_->general = std::make_unique<Impl::General>();
   }
 }
+#ifdef RSP_HAVE_SUITESPARSE
+namespace {
+void apply_ordering(cholmod_common& c, SparseOrdering o) {
+  if (o == SparseOrdering::automatic) return;
+  c.nmethods = 1;
+  c.method[0].ordering = o == SparseOrdering::amd ? CHOLMOD_AMD : o == SparseOrdering::metis ? CHOLMOD_METIS : CHOLMOD_NESDIS;
+}
+}  // namespace
+#endif
+
+void SparseSolver::set_ordering(SparseOrdering ordering) {
+#ifdef RSP_HAVE_SUITESPARSE
+  if (impl_->spd) apply_ordering(impl_->spd->cholmod(), ordering);
+  if (impl_->ldlt) apply_ordering(impl_->ldlt->cholmod(), ordering == SparseOrdering::automatic ? SparseOrdering::nesdis : ordering);
+#else
+  (void)ordering;
+#endif
+}
+
+FactorStats SparseSolver::stats() const {
+  FactorStats st;
+#ifdef RSP_HAVE_SUITESPARSE
+  Impl& m = *impl_;  // Eigen's cholmod() accessor is non-const
+  const cholmod_common* c = m.spd ? &m.spd->cholmod() : m.ldlt ? &m.ldlt->cholmod() : nullptr;
+  if (c && impl_->analyzed) {
+    st.nnz_factor = c->lnz;
+    st.flops = c->fl;
+    st.supernodal = impl_->spd != nullptr;
+  }
+#endif
+  return st;
+}
+
 SparseSolver::~SparseSolver() = default;
 SparseSolver::SparseSolver(SparseSolver&&) noexcept = default;
 SparseSolver& SparseSolver::operator=(SparseSolver&&) noexcept = default;
@@ -132,6 +181,15 @@ std::string SparseSolver::backend_name() const {
   return kind_ == SolverKind::spd ? "cholmod" : "umfpack";
 #else
   return kind_ == SolverKind::spd ? "eigen_simplicial_ldlt" : "eigen_sparse_lu";
+#endif
+}
+
+std::string blas_backend() {
+#ifdef RSP_HAVE_OPENBLAS
+  // Referencing an OpenBLAS symbol also keeps the library a direct dependency under --as-needed.
+  return std::string("openblas (") + openblas_get_corename() + ")";
+#else
+  return "system";
 #endif
 }
 

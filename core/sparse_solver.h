@@ -24,6 +24,18 @@ using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
 enum class SolverKind { spd, general, symmetric_indefinite };
 
+// Fill-reducing ordering of the CHOLMOD-based kinds (spd, symmetric_indefinite); ignored by the
+// Eigen fallbacks and UMFPACK. automatic: the kind's default (spd: CHOLMOD's AMD-then-METIS
+// choice; symmetric_indefinite: NESDIS).
+enum class SparseOrdering { automatic, amd, metis, nesdis };
+
+// Statistics of the last symbolic analysis (CHOLMOD only; zero otherwise).
+struct FactorStats {
+  double nnz_factor = 0;  // nnz(L)
+  double flops = 0;       // flop count of the numeric factorization
+  bool supernodal = false;
+};
+
 class SparseSolver {
  public:
   explicit SparseSolver(SolverKind kind);
@@ -48,6 +60,10 @@ class SparseSolver {
   Eigen::VectorXd solve_refined(const SparseMatrix& a, const Eigen::VectorXd& b, int max_steps, double tolerance,
                                 double* relative_residual = nullptr) const;
 
+  // Call before analyze().
+  void set_ordering(SparseOrdering ordering);
+  FactorStats stats() const;
+
   SolverKind kind() const { return kind_; }
   // "cholmod", "umfpack", "eigen_simplicial_ldlt" or "eigen_sparse_lu".
   std::string backend_name() const;
@@ -60,5 +76,8 @@ class SparseSolver {
 
 // True when the build links SuiteSparse (CHOLMOD/UMFPACK).
 bool have_suitesparse();
+// BLAS behind CHOLMOD's supernodal kernels: "openblas (<kernel>)" when the build links OpenBLAS,
+// "system" otherwise (Debian's reference BLAS unless the libblas.so.3 alternative says otherwise).
+std::string blas_backend();
 
 }  // namespace rsp::core

@@ -12,6 +12,7 @@ PACKAGES=(
   libgtest-dev           # GoogleTest
   libbenchmark-dev       # Google Benchmark
   libsuitesparse-dev     # CHOLMOD, UMFPACK
+  libopenblas0-pthread libopenblas-pthread-dev  # BLAS for CHOLMOD supernodal (rsp KKT Schur path, 5x at 50k)
 )
 
 missing=()

@@ -1,8 +1,12 @@
 #include "stages/rsp/rsp_kkt_solver.h"
 
+#include <algorithm>
+#include <cstdlib>
+#include <ctime>
 #include <limits>
 
 #include "core/error.h"
+#include "stages/rsp/kkt_gmres.h"
 
 namespace rsp::stages::rsp_detail {
 
@@ -13,18 +17,148 @@ namespace {
 constexpr double kDualRegularization = 1e-10;  // -dc on the dual diagonal (RSP_MATH 5.2)
 constexpr double kSolveTolerance = 1e-12;      // refinement target ||k d - b|| / ||b||
 constexpr double kAcceptTolerance = 1e-9;      // worse than this: LU fallback
+// Schur path: dc = tau * mean ||B_r||^2 / max H_ii, so the refinement contraction of k_reg^{-1} k is
+// about tau on well-separated constraint directions while cond(S) stays near 1e10 (measured).
+constexpr double kSchurTau = 1e-8;
+constexpr int kKrylovMaxIterations = 60;
+constexpr KktMethod kDefaultMethod = KktMethod::schur;
+constexpr int kReuseMaxIterations = 20;
+constexpr int kSchurSkipAfterFailure = 4;  // GMRES budget with an older factorization
+
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+KktMethod method_from_env() {
+  const char* s = std::getenv("RSP_KKT_METHOD");
+  const std::string m = s ? s : "";
+  if (m == "ldlt") return KktMethod::ldlt;
+  if (m == "schur_reuse") return KktMethod::schur_reuse;
+  if (m == "schur") return KktMethod::schur;
+  return kDefaultMethod;
+}
+
+// dc of the Schur path from the scales of H (primal diagonal) and B (dual columns) in k.
+double schur_regularization(const core::SparseMatrix& k, int n) {
+  const int* outer = k.outerIndexPtr();
+  const int* inner = k.innerIndexPtr();
+  const double* val = k.valuePtr();
+  double h_max = 0, b2 = 0;
+  for (int c = 0; c < n; ++c)
+    for (int q = outer[c]; q < outer[c + 1]; ++q)
+      if (inner[q] == c) h_max = std::max(h_max, std::abs(val[q]));
+  const int m = static_cast<int>(k.cols()) - n;
+  for (int c = n; c < k.cols(); ++c)
+    for (int q = outer[c]; q < outer[c + 1] && inner[q] < n; ++q) b2 += val[q] * val[q];
+  if (m == 0 || h_max == 0 || b2 == 0) return 1.0;
+  return kSchurTau * (b2 / m) / h_max;
+}
 }  // namespace
 
-KktSolver::KktSolver() : ldlt_(core::SolverKind::symmetric_indefinite), lu_(core::SolverKind::general) {}
+KktSolverTotals& kkt_solver_totals() {
+  static KktSolverTotals totals;
+  return totals;
+}
+
+KktSolver::KktSolver() : KktSolver(method_from_env()) {}
+
+KktSolver::KktSolver(KktMethod method)
+    : method_(method), ldlt_(core::SolverKind::symmetric_indefinite), lu_(core::SolverKind::general) {}
+
+bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d) {
+  KktSolverTotals& tot = kkt_solver_totals();
+  const int n = kkt.num_variables();
+  const bool trace = std::getenv("RSP_KKT_TRACE") != nullptr;
+  auto precondition = [&](const VectorXd& v) { return schur_->apply(v); };
+  // Reuse (RSP_MATH 5.3): the factorization of an earlier KKT matrix preconditions GMRES on the
+  // new one; a fresh factorization only when that does not reach the tolerance quickly.
+  const int reuse_its = method_ == KktMethod::schur_reuse ? kReuseMaxIterations : 0;
+  if (schur_ && schur_factored_ && reuse_its > 0) {
+    const double t1 = cpu_seconds();
+    d = schur_->apply(b);
+    const GmresResult r = gmres_solve(k, precondition, b, d, kSolveTolerance, reuse_its);
+    tot.solve_seconds += cpu_seconds() - t1;
+    tot.krylov_iterations += r.iterations;
+    if (trace) std::fprintf(stderr, "kkt schur reuse: gmres its %d rel %.2e\n", r.iterations, r.relative_residual);
+    if (r.converged && d.allFinite()) {
+      ++tot.reuses;
+      return true;
+    }
+  }
+  if (!schur_) {
+    const char* o = std::getenv("RSP_KKT_ORDERING");
+    const std::string os = o ? o : "";
+    schur_ = std::make_unique<KktSchurSpd>(n, os == "amd"      ? core::SparseOrdering::amd
+                                              : os == "metis"  ? core::SparseOrdering::metis
+                                              : os == "automatic" ? core::SparseOrdering::automatic
+                                                               : core::SparseOrdering::nesdis);
+  }
+  // Plain S first; when Cholesky meets a non-positive pivot, retry with a growing relative diagonal
+  // shift (S numerically semi-definite, see kkt_schur.h). A truly indefinite S fails all of them.
+  schur_factored_ = false;
+  const double dc = schur_regularization(k, n);
+  const double t0 = cpu_seconds();
+  for (double shift : {0.0, 1e-10, 1e-8, 1e-6}) {
+    try {
+      schur_->factorize(k, dc, shift);
+      schur_factored_ = true;
+      if (trace && shift > 0) std::fprintf(stderr, "kkt schur: diagonal shift %.0e\n", shift);
+      break;
+    } catch (const Error&) {
+    }
+  }
+  tot.factor_seconds += cpu_seconds() - t0;
+  if (!schur_factored_) return false;  // S not positive definite: LDL^T / LU below
+  ++tot.factorizations;
+  tot.nnz_factor = schur_->stats().nnz_factor;
+  tot.flops = schur_->stats().flops;
+  const double t1 = cpu_seconds();
+  d = schur_->apply(b);
+  const GmresResult r = gmres_solve(k, precondition, b, d, kSolveTolerance, kKrylovMaxIterations);
+  tot.solve_seconds += cpu_seconds() - t1;
+  tot.krylov_iterations += r.iterations;
+  if (trace)
+    std::fprintf(stderr, "kkt schur: dc %.3e gmres its %d rel %.2e  lnz %.3g fl %.3g  factor total %.3fs solve total %.3fs\n",
+                 schur_->dc(), r.iterations, r.relative_residual, tot.nnz_factor, tot.flops, tot.factor_seconds,
+                 tot.solve_seconds);
+  return r.converged && d.allFinite();
+}
 
 VectorXd KktSolver::solve(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context) {
+  ++kkt_solver_totals().solves;
+  if (method_ != KktMethod::ldlt) {
+    // After a failed Schur solve (S indefinite: H not positive definite on ker B, e.g. negative
+    // cotan weights) the next kSchurSkipAfterFailure solves go straight to LDL^T: the failed
+    // Cholesky attempts (4 shifts) would otherwise cost 4 factorizations per Newton step.
+    if (schur_skip_ > 0) {
+      --schur_skip_;
+    } else {
+      VectorXd d;
+      if (solve_schur(kkt, k, b, d)) return d;
+      schur_skip_ = kSchurSkipAfterFailure;
+    }
+    ++ldlt_fallbacks_;
+    ++kkt_solver_totals().ldlt_fallbacks;
+  }
+  return solve_ldlt(kkt, k, b, context);
+}
+
+VectorXd KktSolver::solve_ldlt(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context) {
+  KktSolverTotals& tot = kkt_solver_totals();
   VectorXd d;
   double rel = std::numeric_limits<double>::infinity();
   try {
+    const double t0 = cpu_seconds();
     const core::SparseMatrix& kr = kkt.regularized(kDualRegularization);
     if (!ldlt_analyzed_) ldlt_.analyze(kr), ldlt_analyzed_ = true;
     ldlt_.factorize(kr);
+    const double t1 = cpu_seconds();
+    tot.factor_seconds += t1 - t0;
+    ++tot.factorizations;
+    if (method_ == KktMethod::ldlt) tot.nnz_factor = ldlt_.stats().nnz_factor, tot.flops = ldlt_.stats().flops;
     d = ldlt_.solve_refined(k, b, 10, kSolveTolerance, &rel);
+    if (std::getenv("RSP_KKT_TRACE"))
+      std::fprintf(stderr, "kkt ldlt: rel %.2e  lnz %.3g fl %.3g  factor total %.3fs\n", rel, ldlt_.stats().nnz_factor,
+                   ldlt_.stats().flops, tot.factor_seconds);
+    tot.solve_seconds += cpu_seconds() - t1;
   } catch (const Error&) {
     rel = std::numeric_limits<double>::infinity();  // zero pivot: fall back to LU below
   }
@@ -37,13 +171,17 @@ VectorXd KktSolver::solve(KktProblem& kkt, const core::SparseMatrix& k, const Ve
     }
     d = lu_.solve_refined(k, b, 2, kSolveTolerance, &rel);
     ++lu_fallbacks_;
+    ++tot.lu_fallbacks;
   }
   if (!d.allFinite()) throw Error(ErrorCode::stage_failed, "rsp: KKT solve produced non-finite values at " + context);
   return d;
 }
 
 std::string KktSolver::backend_name() const {
-  return ldlt_.backend_name() + (lu_fallbacks_ > 0 ? " + " + lu_.backend_name() : "");
+  std::string name = method_ != KktMethod::ldlt ? "cholmod_schur_spd+gmres" : ldlt_.backend_name();
+  if (method_ != KktMethod::ldlt && ldlt_fallbacks_ > 0) name += " + " + ldlt_.backend_name();
+  if (lu_fallbacks_ > 0) name += " + " + lu_.backend_name();
+  return name;
 }
 
 }  // namespace rsp::stages::rsp_detail

@@ -1,31 +1,61 @@
-// Linear solves of the rsp Newton-KKT system (RSP_MATH 5.3 "Factorization"): LDL^T of the
-// quasi-definite regularization (-dc on the dual diagonal) with iterative refinement against the
-// true KKT matrix; sparse LU (UMFPACK / SparseLU) when refinement does not reach the tolerance.
+// Linear solves of the rsp Newton-KKT system (RSP_MATH 5.3 "Factorization").
+// Default path ("schur"): the positive definite primal Schur complement of the regularized KKT
+// matrix (kkt_schur.h), factored by CHOLMOD supernodal LL^T, preconditions GMRES against the true
+// KKT matrix to a relative residual of 1e-12 (kkt_gmres.h).
+// Fallback and legacy path ("ldlt"): LDL^T of the quasi-definite regularization (-dc on the dual
+// diagonal) with iterative refinement against the true KKT matrix; sparse LU (UMFPACK / SparseLU)
+// when refinement does not reach the tolerance.
 // Symbolic analysis once per pattern; numeric refactorization per Newton iteration.
+// The environment variable RSP_KKT_METHOD (schur | schur_reuse | ldlt) overrides the default
+// (benchmark comparisons).
 #pragma once
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 
 #include "core/sparse_solver.h"
+#include "stages/rsp/kkt_schur.h"
 #include "stages/rsp/rsp_kkt_problem.h"
 
 namespace rsp::stages::rsp_detail {
 
+// schur: fresh Schur factorization per solve; schur_reuse: GMRES with the previous factorization
+// first (fresh one when it needs more than 20 iterations); ldlt: the legacy path.
+enum class KktMethod { schur, schur_reuse, ldlt };
+
+// Process-wide counters of all KKT solves (benchmark diagnostics only; not thread-safe).
+struct KktSolverTotals {
+  int solves = 0, factorizations = 0, reuses = 0, krylov_iterations = 0, ldlt_fallbacks = 0, lu_fallbacks = 0;
+  double factor_seconds = 0, solve_seconds = 0;  // CPU time of this process
+  double nnz_factor = 0, flops = 0;              // of the last analysis
+};
+KktSolverTotals& kkt_solver_totals();
+
 class KktSolver {
  public:
-  KktSolver();
+  KktSolver();  // method from RSP_KKT_METHOD (default schur)
+  explicit KktSolver(KktMethod method);
   // Solves k d = b, where k is the KKT matrix just assembled in `kkt` (kkt.assemble()).
   // `context` (iteration and residuals) goes into the error message when the solve fails.
   VectorXd solve(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context);
   int lu_fallbacks() const { return lu_fallbacks_; }
-  // Backends used so far, e.g. "cholmod" or "cholmod + umfpack".
+  int ldlt_fallbacks() const { return ldlt_fallbacks_; }
+  // Backends used so far, e.g. "cholmod_schur_spd+gmres" or "cholmod_ldlt_nesdis + umfpack".
   std::string backend_name() const;
+  KktMethod method() const { return method_; }
 
  private:
+  VectorXd solve_ldlt(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context);
+  bool solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d);
+
+  KktMethod method_;
+  std::unique_ptr<KktSchurSpd> schur_;
   core::SparseSolver ldlt_;
   core::SparseSolver lu_;
+  bool schur_factored_ = false;
   bool ldlt_analyzed_ = false, lu_analyzed_ = false;
-  int lu_fallbacks_ = 0;
+  int lu_fallbacks_ = 0, ldlt_fallbacks_ = 0;
+  int schur_skip_ = 0;  // solves left that bypass the Schur path after a failure
 };
 
 }  // namespace rsp::stages::rsp_detail

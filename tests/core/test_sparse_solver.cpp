@@ -110,3 +110,39 @@ TEST(SparseSolver, QuasiDefiniteLdltWithRefinementSolvesTheUnregularizedKkt) {
   EXPECT_LT((x - x_true).norm() / x_true.norm(), 1e-9);
   EXPECT_EQ(solver.backend_name(), have_suitesparse() ? "cholmod_ldlt_nesdis" : "eigen_simplicial_ldlt_amd");
 }
+
+TEST(SparseSolver, OrderingChoiceKeepsTheSolutionAndReportsFactorStats) {
+  // 2D grid Laplacian (n = 20 x 20): every ordering gives the same solution; CHOLMOD reports
+  // nnz(L) >= nnz(tril(A)) and a positive flop count after analyze().
+  const int g = 20, n = g * g;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int i = 0; i < g; ++i)
+    for (int j = 0; j < g; ++j) {
+      const int p = i * g + j;
+      t.emplace_back(p, p, 4.1);
+      if (i > 0) t.emplace_back(p, p - g, -1.0);
+      if (i + 1 < g) t.emplace_back(p, p + g, -1.0);
+      if (j > 0) t.emplace_back(p, p - 1, -1.0);
+      if (j + 1 < g) t.emplace_back(p, p + 1, -1.0);
+    }
+  SparseMatrix a(n, n);
+  a.setFromTriplets(t.begin(), t.end());
+  a.makeCompressed();
+  const Eigen::VectorXd x_true = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
+  const Eigen::VectorXd b = a * x_true;
+  for (SparseOrdering o : {SparseOrdering::automatic, SparseOrdering::amd, SparseOrdering::metis, SparseOrdering::nesdis}) {
+    SparseSolver solver(SolverKind::spd);
+    solver.set_ordering(o);
+    solver.compute(a);
+    EXPECT_LT((solver.solve(b) - x_true).norm() / x_true.norm(), 1e-12);
+    const FactorStats st = solver.stats();
+    if (have_suitesparse()) {
+      EXPECT_GE(st.nnz_factor, (a.nonZeros() + n) / 2.0);
+      EXPECT_GT(st.flops, st.nnz_factor);
+      EXPECT_TRUE(st.supernodal);
+    } else {
+      EXPECT_EQ(st.nnz_factor, 0.0);
+    }
+  }
+  EXPECT_FALSE(blas_backend().empty());
+}

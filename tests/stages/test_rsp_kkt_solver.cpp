@@ -1,0 +1,221 @@
+// Tests of the rsp KKT linear solvers (issue 3, RSP_MATH 5.3): restarted GMRES, the positive
+// definite Schur reformulation (kkt_schur.h) and KktSolver's methods on a real rsp KKT system.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "core/error.h"
+#include "core/geometry.h"
+#include "core/halfedge.h"
+#include "core/mesh.h"
+#include "core/mesh_generators.h"
+#include "stages/frame_field/reference_frame.h"
+#include "stages/rsp/kkt_gmres.h"
+#include "stages/rsp/kkt_schur.h"
+#include "stages/rsp/rsp_integrability.h"
+#include "stages/rsp/rsp_kkt_problem.h"
+#include "stages/rsp/rsp_kkt_solver.h"
+#include "stages/rsp/rsp_objective.h"
+#include "stages/rsp/rsp_solver.h"
+
+namespace rsp {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using stages::rsp_detail::GmresResult;
+using stages::rsp_detail::KktMethod;
+using stages::rsp_detail::KktSchurSpd;
+using stages::rsp_detail::KktSolver;
+
+// Random saddle-point matrix [H, B^T; B, 0] (H SPD, B full row rank), full symmetric storage with
+// an explicit zero dual diagonal like KktProblem's pattern.
+core::SparseMatrix random_kkt(int n, int m, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::Triplet<double>> t;
+  for (int i = 0; i < n; ++i) {
+    t.emplace_back(i, i, 2.0 + u(rng));
+    const int j = (i + 1) % n;
+    const double a = 0.3 * u(rng);
+    t.emplace_back(i, j, a);
+    t.emplace_back(j, i, a);
+  }
+  for (int r = 0; r < m; ++r) {
+    for (int c : {r, (3 * r + 1) % n, (5 * r + 2) % n}) {
+      const double b = (c == r ? 1.5 : 0.0) + u(rng);
+      t.emplace_back(n + r, c, b);
+      t.emplace_back(c, n + r, b);
+    }
+    t.emplace_back(n + r, n + r, 0.0);
+  }
+  core::SparseMatrix k(n + m, n + m);
+  k.setFromTriplets(t.begin(), t.end());
+  k.makeCompressed();
+  return k;
+}
+
+TEST(RspKktGmres, ExactPreconditionerConvergesInOneIterationPerturbedOneToTolerance) {
+  const core::SparseMatrix k = random_kkt(40, 25, 1);
+  const MatrixXd kd = MatrixXd(k);
+  const Eigen::PartialPivLU<MatrixXd> lu(kd);
+  VectorXd b = VectorXd::LinSpaced(65, -1.0, 2.0);
+  VectorXd x = VectorXd::Zero(65);
+  GmresResult r = stages::rsp_detail::gmres_solve(k, [&](const VectorXd& v) { return VectorXd(lu.solve(v)); }, b, x,
+                                                  1e-12, 50);
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_LT((k * x - b).norm() / b.norm(), 1e-12);
+  // Preconditioner from a different matrix (10% perturbation of H): still reaches 1e-12.
+  MatrixXd kp = kd;
+  for (int i = 0; i < 40; ++i) kp(i, i) *= 1.1;
+  const Eigen::PartialPivLU<MatrixXd> lup(kp);
+  x.setZero();
+  r = stages::rsp_detail::gmres_solve(k, [&](const VectorXd& v) { return VectorXd(lup.solve(v)); }, b, x, 1e-12, 50);
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(r.iterations, 1);
+  EXPECT_LT(r.iterations, 30);
+  EXPECT_LT((k * x - b).norm() / b.norm(), 1e-12);
+  EXPECT_NEAR(r.relative_residual, (k * x - b).norm() / b.norm(), 1e-3 * r.relative_residual);
+}
+
+TEST(RspKktSchur, ApplyInvertsTheRegularizedKktMatrix) {
+  const int n = 30, m = 18;
+  const core::SparseMatrix k = random_kkt(n, m, 7);
+  const double dc = 1e-3;
+  KktSchurSpd schur(n);
+  schur.factorize(k, dc);
+  EXPECT_GT(schur.stats().nnz_factor, 0.0);
+  MatrixXd kreg = MatrixXd(k);
+  for (int r = 0; r < m; ++r) kreg(n + r, n + r) = -dc;
+  const VectorXd rhs = VectorXd::LinSpaced(n + m, 1.0, -3.0);
+  const VectorXd y = schur.apply(rhs);
+  EXPECT_LT((kreg * y - rhs).norm() / rhs.norm(), 1e-12);
+  // apply() keeps using the factorized B even after the caller changes k's values.
+  core::SparseMatrix k2 = k;
+  for (int q = 0; q < k2.nonZeros(); ++q) k2.valuePtr()[q] *= 2.0;
+  const VectorXd y_again = schur.apply(rhs);
+  EXPECT_LT((y_again - y).norm(), 1e-14 * y.norm());
+  // Refactorization on the same pattern with new values.
+  schur.factorize(k2, dc);
+  MatrixXd kreg2 = MatrixXd(k2);
+  for (int r = 0; r < m; ++r) kreg2(n + r, n + r) = -dc;
+  EXPECT_LT((kreg2 * schur.apply(rhs) - rhs).norm() / rhs.norm(), 1e-12);
+}
+
+TEST(RspKktSchur, IndefiniteSchurComplementThrows) {
+  // H negative definite and B with fewer rows than the primal block: S = H + B^T B / dc is indefinite.
+  core::SparseMatrix k = random_kkt(20, 5, 3);
+  for (int c = 0; c < 20; ++c)
+    for (core::SparseMatrix::InnerIterator it(k, c); it; ++it)
+      if (it.row() == c) it.valueRef() = -5.0;
+  KktSchurSpd schur(20);
+  EXPECT_THROW(schur.factorize(k, 1e-6), core::Error);
+}
+
+// The real rsp KKT system of a spherified cube (cube-chart cross field, default options).
+struct RealKkt {
+  core::Mesh mesh;
+  core::HalfedgeMesh topo;
+  core::Geometry geom;
+  stages::FrameField field;
+  std::unique_ptr<stages::IntegrabilitySystem> sys;
+  std::unique_ptr<stages::RspObjective> obj;
+  std::vector<stages::rsp_detail::LinearRow> lin;
+  std::vector<double> prox, mass;
+  std::unique_ptr<stages::rsp_detail::KktProblem> kkt;
+};
+
+std::unique_ptr<RealKkt> make_real_kkt(int n) {
+  auto s = std::make_unique<RealKkt>();
+  s->mesh = core::make_spherified_cube(n);
+  core::normalize_area(s->mesh);
+  s->topo = core::HalfedgeMesh(s->mesh.triangles, s->mesh.num_vertices());
+  s->geom = core::compute_geometry(s->mesh, s->topo);
+  std::vector<double> xi(s->topo.num_faces());
+  for (int f = 0; f < s->topo.num_faces(); ++f) {
+    core::Vec3 c = core::Vec3::Zero();
+    for (int k = 0; k < 3; ++k) c += s->mesh.vertices.row(s->mesh.triangles(f, k)).transpose();
+    int ax = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(c[k]) > std::abs(c[ax])) ax = k;
+    core::Vec3 a1 = core::Vec3::Zero();
+    a1[(ax + 1) % 3] = 1.0;
+    xi[f] = s->geom.angle_in_face(f, a1);
+  }
+  s->field = stages::build_reference_frame(s->topo, s->geom, xi, {}, 0);
+  stages::RspOptions options;
+  s->sys = std::make_unique<stages::IntegrabilitySystem>(s->topo, s->geom, s->field,
+                                                         stages::rsp_residual_edges(s->topo, {}, options.boundary_mode));
+  s->obj = std::make_unique<stages::RspObjective>(s->topo, s->geom, s->field, options, stages::RspTargets{});
+  s->lin.push_back({{{0, 1.0}}, 0.0});  // u gauge at vertex 0 (isometric Phi depends on u: harmless)
+  const int nv = s->topo.num_vertices(), nf = s->topo.num_faces();
+  s->prox.resize(2 * nv + nf);
+  s->mass.resize(2 * nv + nf);
+  for (int i = 0; i < nv; ++i)
+    s->prox[i] = s->prox[nv + i] = options.proximal * s->geom.vertex_area[i], s->mass[i] = s->mass[nv + i] = s->geom.vertex_area[i];
+  for (int f = 0; f < nf; ++f)
+    s->prox[2 * nv + f] = options.proximal * s->geom.face_area[f], s->mass[2 * nv + f] = s->geom.face_area[f];
+  s->kkt = std::make_unique<stages::rsp_detail::KktProblem>(*s->sys, *s->obj, s->lin, s->prox, s->mass);
+  return s;
+}
+
+TEST(RspKktSolver, SchurAndLdltAgreeOnTheRealKktAtZeroAndRandomStates) {
+  auto s = make_real_kkt(6);
+  stages::rsp_detail::KktProblem& kkt = *s->kkt;
+  KktSolver schur(KktMethod::schur), reuse(KktMethod::schur_reuse), ldlt(KktMethod::ldlt);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (int trial = 0; trial < 3; ++trial) {
+    stages::rsp_detail::State st;
+    st.x = VectorXd::Zero(kkt.num_variables());
+    st.lambda = VectorXd::Zero(kkt.num_residual_rows() + kkt.num_linear_rows());
+    if (trial > 0) {  // random x and multipliers: H_G != 0, J depends on theta
+      for (int i = 0; i < st.x.size(); ++i) st.x[i] = u(rng);
+      for (int i = 0; i < st.lambda.size(); ++i) st.lambda[i] = 1e-3 * u(rng);
+    }
+    kkt.evaluate(st);
+    const core::SparseMatrix& k = kkt.assemble(st);
+    const VectorXd b = kkt.rhs(st);
+    const VectorXd d1 = schur.solve(kkt, k, b, "test");
+    const VectorXd d3 = reuse.solve(kkt, k, b, "test");
+    const VectorXd d2 = ldlt.solve(kkt, k, b, "test");
+    EXPECT_LT((k * d1 - b).norm() / b.norm(), 1e-12) << "trial " << trial;
+    EXPECT_LT((k * d3 - b).norm() / b.norm(), 1e-12) << "trial " << trial;
+    EXPECT_LT((d1 - d2).norm() / d2.norm(), 1e-8) << "trial " << trial;
+  }
+  // Trial 0 is the zero start, where S is numerically semi-definite (theta rotation): the diagonal
+  // shift keeps it on the Schur path, no LDL^T fallback.
+  EXPECT_EQ(schur.ldlt_fallbacks(), 0);
+  EXPECT_EQ(schur.lu_fallbacks(), 0);
+  EXPECT_EQ(schur.backend_name(), "cholmod_schur_spd+gmres");
+  EXPECT_EQ(ldlt.backend_name().rfind(core::have_suitesparse() ? "cholmod_ldlt" : "eigen_simplicial_ldlt", 0), 0u);
+}
+
+TEST(RspKktSolver, FullSolveMatchesLegacyPathAndCountsFactorizations) {
+  // The whole Newton solve with the default (Schur) path and the legacy LDL^T path: same solution.
+  auto s = make_real_kkt(8);
+  stages::RspOptions options;
+  setenv("RSP_KKT_METHOD", "ldlt", 1);
+  const stages::RspSolution a = stages::solve_rsp(s->topo, s->geom, s->field, {}, options);
+  unsetenv("RSP_KKT_METHOD");
+  auto& tot = stages::rsp_detail::kkt_solver_totals();
+  const int factor_before = tot.factorizations;
+  const stages::RspSolution b = stages::solve_rsp(s->topo, s->geom, s->field, {}, options);
+  ASSERT_TRUE(a.converged && b.converged);
+  EXPECT_EQ(b.linear_solver, "cholmod_schur_spd+gmres");
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(tot.factorizations - factor_before, b.iterations);  // one fresh factorization per Newton step
+  double du = 0, dv = 0, dt = 0;
+  for (size_t i = 0; i < a.u.size(); ++i) du = std::max(du, std::abs(a.u[i] - b.u[i]));
+  for (size_t i = 0; i < a.v.size(); ++i) dv = std::max(dv, std::abs(a.v[i] - b.v[i]));
+  for (size_t i = 0; i < a.theta.size(); ++i) dt = std::max(dt, std::abs(a.theta[i] - b.theta[i]));
+  EXPECT_LT(std::max({du, dv, dt}), 1e-9);
+  EXPECT_LT(b.max_residual, 1e-9);
+}
+
+}  // namespace
+}  // namespace rsp
