@@ -2,7 +2,11 @@
 // faces, sharp edges kept / dropped by the noise filter, cones, Newton iterations, final max|G|, LU
 // fallbacks, steps taken by the merit line search fallback, time per stage and the status.
 // Usage:
-//   rsp_census [--no-features] [--authors-only] [--max-iterations N] [--no-header] [--verbose] [mesh ...]
+//   rsp_census [--no-features] [--authors-only] [--max-iterations N] [--no-header] [--verbose]
+//              [--markdown] [--diagnose] [--sectors] [mesh ...]
+//   --markdown: one Markdown table row per mesh (rsp time in seconds)
+//   --diagnose: on failure, the worst rows with the feature sectors (angle/faces[fixed]) at their vertices
+//   --sectors: only print the smallest sectors between constrained edges (no solve)
 //     default meshes: every .obj / .off in the shared mesh folder and its mambo/ sub-folder
 //   --no-features: sharp-edge detection off (gauge-singular case on closed meshes, issue 8)
 //   --authors-only: the authors' step rule without the merit fallback (RspOptions::merit_fallback)
@@ -21,6 +25,7 @@
 #include "stages/features/features.h"
 #include "stages/frame_field/frame_field_stage.h"
 #include "stages/load/load_stage.h"
+#include "stages/rsp/rsp_integrability.h"
 #include "stages/rsp/rsp_solver.h"
 
 namespace {
@@ -35,7 +40,125 @@ struct Flags {
   bool verbose = false;
   bool authors_only = false;  // RspOptions::merit_fallback = false
   int max_iterations = 0;     // 0 = default
+  bool markdown = false;      // one Markdown table row per mesh
+  bool sectors_only = false;  // print the smallest feature sectors and skip the solve
+  bool diagnose = false;      // on failure: the worst rows and the feature corners near them
 };
+
+// Sectors of a feature vertex: runs of consecutive faces around v between constrained edges, as
+// "angle in degrees / faces [fixed faces]".
+std::string sectors(const core::HalfedgeMesh& topo, const core::Geometry& geom, const stages::FeatureMesh& fm,
+                    const stages::FrameField& field, int v) {
+  const std::vector<int> ring = topo.vertex_corners(v);
+  const int n = static_cast<int>(ring.size());
+  int start = 0;  // first corner after a constrained edge (incoming halfedge of the previous corner)
+  for (int k = 0; k < n; ++k)
+    if (fm.edge_constrained[topo.edge(core::HalfedgeMesh::prev(ring[(k + n - 1) % n]))] || topo.is_boundary_vertex(v)) {
+      start = topo.is_boundary_vertex(v) ? 0 : k;
+      break;
+    }
+  std::string out;
+  double angle = 0;
+  int faces = 0, fixed = 0;
+  char buf[64];
+  for (int j = 0; j < n; ++j) {
+    const int h = ring[(start + j) % n];
+    angle += geom.corner_angle[h];
+    ++faces;
+    fixed += field.face_fixed[h / 3];
+    const int e_in = topo.edge(core::HalfedgeMesh::prev(h));
+    if (j == n - 1 || fm.edge_constrained[e_in]) {
+      std::snprintf(buf, sizeof buf, " %.1f/%d[%d]", angle * 180 / M_PI, faces, fixed);
+      out += buf;
+      angle = 0, faces = 0, fixed = 0;
+    }
+  }
+  return out;
+}
+
+// Smallest sector angles (degrees) at feature vertices, ascending (the first few).
+std::string small_sectors(const core::HalfedgeMesh& topo, const core::Geometry& geom, const stages::FeatureMesh& fm) {
+  std::vector<std::pair<double, int>> all;
+  const int nv = topo.num_vertices();
+  std::vector<char> on_curve(nv, 0);
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (fm.edge_constrained[e]) on_curve[topo.from(topo.edge_h0(e))] = on_curve[topo.to(topo.edge_h0(e))] = 1;
+  for (int v = 0; v < nv; ++v) {
+    if (!on_curve[v]) continue;
+    const std::vector<int> ring = topo.vertex_corners(v);
+    const int n = static_cast<int>(ring.size());
+    int start = -1;
+    for (int k = 0; k < n && start < 0; ++k)
+      if (fm.edge_constrained[topo.edge(core::HalfedgeMesh::prev(ring[(k + n - 1) % n]))]) start = k;
+    if (topo.is_boundary_vertex(v)) start = 0;
+    if (start < 0) continue;
+    double angle = 0;
+    for (int j = 0; j < n; ++j) {
+      const int h = ring[(start + j) % n];
+      angle += geom.corner_angle[h];
+      if (j == n - 1 || fm.edge_constrained[topo.edge(core::HalfedgeMesh::prev(h))]) {
+        all.push_back({angle * 180 / M_PI, v});
+        angle = 0;
+      }
+    }
+  }
+  std::sort(all.begin(), all.end());
+  std::string out;
+  char buf[48];
+  int below = 0;
+  for (const auto& a : all) below += a.first < 45.0;
+  std::snprintf(buf, sizeof buf, "%d sectors < 45 deg:", below);
+  out = buf;
+  for (size_t k = 0; k < std::min<size_t>(6, all.size()); ++k) {
+    std::snprintf(buf, sizeof buf, " %.1f@v%d", all[k].first, all[k].second);
+    out += buf;
+  }
+  return out;
+}
+
+void diagnose(const core::HalfedgeMesh& topo, const core::Geometry& geom, const stages::FeatureMesh& fm,
+              const stages::FrameField& field, const stages::RspOptions& ro, const stages::RspSolution& sol) {
+  const std::vector<int> rows = stages::rsp_residual_edges(topo, fm.edge_constrained, ro.boundary_mode);
+  const stages::IntegrabilitySystem sys(topo, geom, field, rows);
+  Eigen::VectorXd x(sys.num_variables());
+  const int nv = topo.num_vertices();
+  for (int i = 0; i < nv; ++i) x[i] = sol.u[i], x[nv + i] = sol.v[i];
+  for (int f = 0; f < topo.num_faces(); ++f) x[2 * nv + f] = sol.theta[f];
+  Eigen::VectorXd g;
+  sys.residual(x, g);
+  std::vector<int> order(rows.size());
+  for (size_t r = 0; r < order.size(); ++r) order[r] = static_cast<int>(r);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(g[a]) > std::abs(g[b]); });
+  std::vector<char> corner(nv, 0), on_curve(nv, 0);
+  for (int c : fm.feature_corners) corner[c] = 1;
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (fm.edge_constrained[e]) on_curve[topo.from(topo.edge_h0(e))] = on_curve[topo.to(topo.edge_h0(e))] = 1;
+  std::printf("  diagnosis: %s\n  %s\n", sol.failure.c_str(), small_sectors(topo, geom, fm).c_str());
+  std::vector<char> shown(nv, 0);
+  for (int k = 0; k < std::min<int>(8, static_cast<int>(order.size())); ++k) {
+    const int r = order[k], e = rows[r], h0 = topo.edge_h0(e);
+    std::printf("  row %d edge %d |G| %.2e  faces %s/%s\n", k, e, std::abs(g[r]),
+                field.face_fixed[h0 / 3] ? "fixed" : "free",
+                topo.edge_h1(e) >= 0 ? (field.face_fixed[topo.edge_h1(e) / 3] ? "fixed" : "free") : "-");
+    // vertices of the two faces and their one-ring neighbours on curves
+    std::vector<int> verts;
+    for (int h : {h0, topo.edge_h1(e)}) {
+      if (h < 0) continue;
+      for (int c = 0; c < 3; ++c) verts.push_back(topo.from(3 * (h / 3) + c));
+    }
+    std::sort(verts.begin(), verts.end());
+    verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+    for (int v : verts) {
+      int nfix = 0;
+      const int deg = topo.vertex_degree_faces(v);
+      for (const int* c = topo.vertex_corners_begin(v); c != topo.vertex_corners_end(v); ++c) nfix += field.face_fixed[*c / 3];
+      std::printf("    v%-6d %s%s index %+.2f odd %d  ring %d faces (%d fixed)  u %+.3f v %+.3f%s\n", v,
+                  corner[v] ? "CORNER " : "", on_curve[v] ? "curve" : "free", field.vertex_index[v],
+                  field.vertex_odd_cone[v], deg, nfix, sol.u[v], sol.v[v],
+                  on_curve[v] ? ("  sectors" + sectors(topo, geom, fm, field, v)).c_str() : "");
+    }
+  }
+}
 
 void census(const std::string& path, const Flags& flags) {
   const std::string name = std::filesystem::path(path).filename().string();
@@ -64,17 +187,31 @@ void census(const std::string& path, const Flags& flags) {
     const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
     const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
     stage = "rsp";
+    if (flags.sectors_only) {
+      std::printf("%-22s %s\n", name.c_str(), small_sectors(topo, geom, fm).c_str());
+      return;
+    }
     stages::RspOptions ro;
     ro.verbose = flags.verbose;
     ro.merit_fallback = !flags.authors_only;
+    ro.throw_on_failure = !flags.diagnose;
     if (flags.max_iterations > 0) ro.max_iterations = flags.max_iterations;
     t0 = Clock::now();
     const stages::RspSolution sol = stages::solve_rsp(topo, geom, field, fm.edge_constrained, ro);
     t_rsp = since(t0);
+    if (flags.markdown) {
+      std::printf("| %s | %d | %d / %d (%d cusp) | %d | %d | %.2e | %d | %.2f | %s |\n", name.c_str(), faces, kept,
+                  dropped, frep.num_cusp_edges_dropped, cones, sol.iterations, sol.max_residual, sol.merit_steps, t_rsp,
+                  sol.converged ? "converged" : "NOT CONVERGED");
+      if (!sol.converged && flags.diagnose) diagnose(topo, geom, fm, field, ro, sol);
+      std::fflush(stdout);
+      return;
+    }
     std::printf("%-22s %6d %6d %5d/%-5d %5d %4d %9.2e %3d %4d %6.2f %6.2f %6.2f %7.2f  %s\n", name.c_str(), faces,
                 topo.num_faces(), kept, dropped, cones, sol.iterations, sol.max_residual, sol.lu_fallbacks,
                 sol.merit_steps, t_load, t_feat, t_field, t_rsp,
                 sol.converged ? (sol.merit_steps > 0 ? "converged (merit fallback)" : "converged") : "NOT CONVERGED");
+    if (!sol.converged && flags.diagnose) diagnose(topo, geom, fm, field, ro, sol);
   } catch (const std::exception& ex) {
     if (stage == "rsp") t_rsp = 0;
     std::printf("%-22s %6d %6s %5d/%-5d %5d FAILED in %s: %s (load %.2fs features %.2fs field %.2fs)\n", name.c_str(),
@@ -110,6 +247,9 @@ int main(int argc, char** argv) {
     else if (a == "--no-header") header = false;
     else if (a == "--verbose") flags.verbose = true;
     else if (a == "--authors-only") flags.authors_only = true;
+    else if (a == "--diagnose") flags.diagnose = true;
+    else if (a == "--sectors") flags.sectors_only = true;
+    else if (a == "--markdown") flags.markdown = true;
     else if (a == "--max-iterations" && i + 1 < argc) flags.max_iterations = std::stoi(argv[++i]);
     else if (a == "--help" || a == "-h") {
       std::printf("usage: rsp_census [--no-features] [--authors-only] [--max-iterations N] [--no-header] [--verbose] "
@@ -118,7 +258,10 @@ int main(int argc, char** argv) {
     } else paths.push_back(a);
   }
   if (paths.empty()) paths = default_meshes();
-  if (header)
+  if (header && flags.markdown)
+    std::printf("| mesh | faces | sharp edges kept / dropped (cusp edges unflagged) | cones | Newton its | max|G| | merit "
+                "steps | rsp s | status |\n|---|---|---|---|---|---|---|---|---|\n");
+  else if (header)
     std::printf("%-22s %6s %6s %11s %5s %4s %9s %3s %4s %6s %6s %6s %7s  %s\n", "mesh", "faces", "F_ref", "kept/drop",
                 "cones", "its", "max|G|", "LU", "mrt", "t_load", "t_feat", "t_fld", "t_rsp", "status");
   for (const std::string& p : paths) census(p, flags);

@@ -41,6 +41,11 @@ const OptionTable<FeaturesStageOptions>& features_options_table() {
                   "Noise filter: a band edge is noisy if its dihedral angle exceeds this fraction of "
                   "sharp_angle_deg.",
                   Range::between(0.0, 1.0))
+          .number("cusp_angle_deg", &FeaturesOptions::cusp_angle_deg,
+                  "Cusp corners: where two constrained edges at a vertex bound a sector of faces narrower than "
+                  "this (degrees), the sharp one of them is unflagged (aligning both is nearly infeasible); 0 "
+                  "disables.",
+                  Range::between(0.0, 89.0))
           .integer_pairs("user_feature_edges", &FeaturesOptions::user_feature_edges,
                          "Extra constrained edges as vertex-id pairs of the loaded mesh, e.g. [[0, 1], [1, 2]].",
                          Range::at_least(0))
@@ -108,6 +113,7 @@ void register_features_stage(StageRegistry& registry) {
                    {"constrained_edges", r.num_constrained_edges},
                    {"curves", r.num_curves},
                    {"corners", r.num_feature_corners},
+                   {"cusp_edges_dropped", r.num_cusp_edges_dropped},
                    {"dropped_curves", r.num_dropped_curves},
                    {"dropped_curve_edges", r.num_dropped_edges},
                    {"barycentre_splits", r.num_barycentre_splits},

@@ -59,6 +59,19 @@ RefineResult refine_for_constraints(const core::Mesh& mesh, const std::vector<Pa
     }
   std::sort(to_split.begin(), to_split.end());
   to_split.erase(std::unique(to_split.begin(), to_split.end()), to_split.end());
+  // Split in an order given by geometry, not vertex ids (two splits in one triangle do not commute):
+  // lexicographic midpoint, then the lexicographically smaller end point (vertex-order independence).
+  auto lex_less = [](const core::Vec3& a, const core::Vec3& b) {
+    return a.x() != b.x() ? a.x() < b.x() : a.y() != b.y() ? a.y() < b.y() : a.z() < b.z();
+  };
+  std::sort(to_split.begin(), to_split.end(), [&](const Pair& p, const Pair& q) {
+    const core::Vec3 mp = 0.5 * (pos[p.first] + pos[p.second]), mq = 0.5 * (pos[q.first] + pos[q.second]);
+    if (lex_less(mp, mq)) return true;
+    if (lex_less(mq, mp)) return false;
+    const core::Vec3 lp = lex_less(pos[p.first], pos[p.second]) ? pos[p.first] : pos[p.second];
+    const core::Vec3 lq = lex_less(pos[q.first], pos[q.second]) ? pos[q.first] : pos[q.second];
+    return lex_less(lp, lq);
+  });
 
   // Replaces directed edge (a, b) of face f = (a, b, k) by (a, m, k) and adds (m, b, k).
   auto split_side = [&](int a, int b, int m) {

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/halfedge.h"
 #include "core/log.h"
+#include "stages/features/feature_cusps.h"
 #include "stages/features/feature_refine.h"
 
 namespace rsp::stages {
@@ -124,6 +125,8 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
     throw Error(ErrorCode::bad_config, "features.max_feature_noise must be in [0, 1]");
   if (!(options.noise_angle_fraction >= 0.0 && options.noise_angle_fraction <= 1.0))
     throw Error(ErrorCode::bad_config, "features.noise_angle_fraction must be in [0, 1]");
+  if (!(options.cusp_angle_deg >= 0.0 && options.cusp_angle_deg < 90.0))
+    throw Error(ErrorCode::bad_config, "features.cusp_angle_deg must be in [0, 90)");
   if (!(options.corner_turn_angle_deg >= 0.0))
     throw Error(ErrorCode::bad_config, "features.corner_turn_angle_deg must be >= 0");
   FeaturesReport rep;
@@ -186,6 +189,13 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
       fm.edge_constrained[e] |= is_user[e];
     }
   }
+  {
+    std::vector<char> protect(ne, 0);
+    for (int e = 0; e < ne; ++e) protect[e] = fm.edge_constrained[e] && !sharp[e];  // boundary and user edges
+    rep.num_cusp_edges_dropped = drop_cusp_edges(mesh, fm.edge_constrained, protect, options.cusp_angle_deg);
+    for (int e = 0; e < ne; ++e)
+      if (sharp[e] && !fm.edge_constrained[e]) sharp[e] = 0;
+  }
   compute_feature_curves(fm, options.corner_turn_angle_deg);
 
   // Drop short non-boundary curves (lengths relative to the bounding-box diagonal).
@@ -246,7 +256,7 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
   os << "features: " << rep.num_sharp_edges << " sharp edges in " << rep.num_sharp_networks
      << " networks: kept " << rep.num_networks_kept << " (" << rep.num_sharp_edges_kept << " edges), dropped "
      << rep.num_networks_dropped_short << " short + " << rep.num_networks_dropped_noisy << " noisy ("
-     << rep.num_sharp_edges_dropped << " edges); " << rep.num_sharp_edges_kept << " sharp + " << rep.num_boundary_edges << " boundary + "
+     << rep.num_sharp_edges_dropped << " edges), " << rep.num_cusp_edges_dropped << " cusp edges unflagged; " << rep.num_sharp_edges_kept << " sharp + " << rep.num_boundary_edges << " boundary + "
      << rep.num_user_edges << " user edges, " << rep.num_curves << " curves ("
      << rep.num_dropped_curves << " dropped), " << rep.num_feature_corners << " corners, "
      << rep.num_barycentre_splits << " barycentre + " << rep.num_midpoint_splits

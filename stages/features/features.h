@@ -29,6 +29,11 @@ struct FeaturesOptions {
   double min_feature_length = 0.1;      // fraction of the bounding-box diagonal; 0 keeps all
   double max_feature_noise = 0.08;      // in [0, 1]; 1 keeps all
   double noise_angle_fraction = 0.5;    // band edge is noisy above this fraction of sharp_angle_deg
+  // Cusp corners (issue 8): where two constrained edges at a vertex bound a sector of faces whose
+  // angle is below this, one of them (sharp, not boundary or user) is unflagged, so the curve ends
+  // beside the other one instead of meeting it tangentially (a near-0-degree sector makes the aligned
+  // rsp constraints nearly infeasible). 0 disables.
+  double cusp_angle_deg = 15.0;
   std::vector<std::array<int, 2>> user_feature_edges;  // extra constrained edges, vertex-id pairs
   std::string feature_edges_file;       // optional file of extra edges (see read_feature_edge_file)
   bool refine = true;                   // split triangles / edges so the constraints are compatible
@@ -44,6 +49,7 @@ struct FeaturesReport {
   int num_networks_dropped_noisy = 0;  // band noisier than max_feature_noise
   int num_sharp_edges_kept = 0;        // sharp edges left after the noise filter
   int num_sharp_edges_dropped = 0;     // sharp edges of dropped networks
+  int num_cusp_edges_dropped = 0; // sharp edges unflagged at cusp corners (cusp_angle_deg)
   int num_dropped_curves = 0;     // curves shorter than min_curve_length
   int num_dropped_edges = 0;      // edges of those curves
   int num_barycentre_splits = 0;  // triangles with >= 2 constrained edges split at the barycentre

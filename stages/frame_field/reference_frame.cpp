@@ -117,8 +117,29 @@ FrameField build_reference_frame(const core::HalfedgeMesh& topo, const core::Geo
     int acc = 1;
     double rotation = 0.0;  // sum of +-omega0 over the crossed edges
     bool closed = true;
-    for (const int* pc = topo.vertex_corners_begin(v); pc != topo.vertex_corners_end(v); ++pc) {
-      const int c = *pc;
+    // Interior vertex on a constraint: start the walk at the corner just after a constrained edge, so
+    // the sign inconsistency of an odd cone (RSP_MATH 3.4) lies across an edge without an
+    // integrability row: every row then sees consistent corner values, and the discrete problem does
+    // not depend on the corner numbering (issue 8). Canonical choice among such corners: the largest
+    // corner angle, then the longest outgoing halfedge (geometry only, not ids).
+    const int* ring = topo.vertex_corners_begin(v);
+    const int deg = static_cast<int>(topo.vertex_corners_end(v) - ring);
+    int start = 0;
+    if (!edge_constrained.empty() && !topo.is_boundary_vertex(v)) {
+      int best = -1;
+      for (int j = 0; j < deg; ++j) {
+        const int before = ring[(j + deg - 1) % deg];  // corner whose incoming edge is crossed into ring[j]
+        if (!edge_constrained[topo.edge(core::HalfedgeMesh::prev(before))]) continue;
+        const int c = ring[j];
+        if (best < 0 || geom.corner_angle[c] > geom.corner_angle[ring[best]] ||
+            (geom.corner_angle[c] == geom.corner_angle[ring[best]] &&
+             geom.halfedge_length[c] > geom.halfedge_length[ring[best]]))
+          best = j;
+      }
+      if (best >= 0) start = best;
+    }
+    for (int jj = 0; jj < deg; ++jj) {
+      const int c = ring[(start + jj) % deg];
       ff.corner_sign[c] = static_cast<signed char>(acc);
       const int hin = core::HalfedgeMesh::prev(c);  // incoming halfedge k -> v, crossed to the next face
       if (topo.twin(hin) < 0) {

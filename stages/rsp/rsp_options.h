@@ -60,6 +60,9 @@ struct RspOptions {
   double stall_step = 1e-2;
   int stall_iterations = 3;
   bool verbose = false;              // one line per iteration on stderr
+  // Not a config key: false returns the last iterate with converged = false instead of throwing
+  // (diagnostics in benchmarks and tests).
+  bool throw_on_failure = true;
 };
 
 // Per-element inputs some options need (empty when unused).
@@ -101,6 +104,7 @@ struct RspSolution {
   int merit_steps = 0;          // Newton steps accepted by the merit line search fallback (RSP_MATH 5.4
                                 // "Alternative") after the authors' step rule stalled; 0 = authors' rule only
   double seconds = 0;
+  std::string failure;          // message of the failure when converged = false (throw_on_failure off)
 };
 
 }  // namespace rsp::stages

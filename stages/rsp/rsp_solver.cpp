@@ -140,16 +140,18 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   }
   RspSolution sol;
   // v = 0 at odd cones (RSP_MATH 3.4): removes the dependence on where their sign cut lies.
-  // Only free cones: an odd cone with a fixed face in its ring sits at a feature, where v is set by
-  // the aligned geometry (pinning it there made S9 infeasible for the Newton solve).
+  // Only cones off the constraints: an odd cone on a constrained edge sits at a feature, where v is set
+  // by the aligned geometry (pinning it there made S9 infeasible for the Newton solve).
   std::vector<char> pinned(nv, 0);
   if (options.pin_odd_cones && !field.vertex_odd_cone.empty())
     for (int i = 0; i < nv; ++i) {
       if (!field.vertex_odd_cone[i] || topo.is_boundary_vertex(i)) continue;
-      bool touches_fixed = false;
+      // On a constrained edge the frame_field stage puts the odd cone's sign cut across a constrained
+      // edge (no row sees it); elsewhere the cut follows the corner numbering, so pin v there.
+      bool on_constraint = false;
       for (const int* c = topo.vertex_corners_begin(i); c != topo.vertex_corners_end(i); ++c)
-        touches_fixed |= fixed[*c / 3] != 0;
-      pinned[i] = !touches_fixed;
+        on_constraint |= !edge_constrained.empty() && edge_constrained[topo.edge(*c)] != 0;
+      pinned[i] = !on_constraint;
     }
   for (int i = 0; i < nv; ++i)
       if (pinned[i]) {
@@ -219,6 +221,8 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   double nu = 0.0, last_extra = 0.0;
   State trial;
   int it = 0;
+  std::string stop_reason;  // set when the solve ended early (line search failure)
+  try {
   for (; it < options.max_iterations && !converged(cur); ++it) {
     double t = 0.0, extra = 0.0;
     bool merit_step = false;
@@ -317,6 +321,10 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
                    tag);
     }
   }
+  } catch (const Error& ex) {
+    if (options.throw_on_failure || ex.code() != ErrorCode::stage_failed) throw;
+    stop_reason = ex.what();
+  }
   sol.linear_solver = kkt_solver.backend_name();
   sol.lu_fallbacks = kkt_solver.lu_fallbacks();
   sol.converged = converged(cur);
@@ -343,8 +351,10 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
       if (f1 >= 0) where << " / " << f1 << (fixed[f1] ? " fixed" : " free");
       where << ", " << near_fixed << " fixed face corners at its end points";
     }
-    throw Error(ErrorCode::stage_failed, "rsp: no convergence after " + std::to_string(it) + " Newton iterations (" +
-                                             residual_summary(cur) + ")" + where.str());
+    sol.failure = stop_reason.empty() ? "rsp: no convergence after " + std::to_string(it) + " Newton iterations (" +
+                                            residual_summary(cur) + ")" + where.str()
+                                      : stop_reason + where.str();
+    if (options.throw_on_failure) throw Error(ErrorCode::stage_failed, sol.failure);
   }
   VectorXd x = cur.x;
   // Fixed faces hold theta = 0 as linear rows, satisfied to rounding by the refined solves: snap them.
@@ -362,7 +372,8 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   sol.theta.assign(x.data() + 2 * nv, x.data() + n);
   sol.seconds = elapsed();
   if (options.verbose)
-    std::fprintf(stderr, "rsp: converged in %d iterations, max|G| %.2e, %.3fs\n", it, sol.max_residual, sol.seconds);
+    std::fprintf(stderr, "rsp: %s in %d iterations, max|G| %.2e, %.3fs\n", sol.converged ? "converged" : "NOT converged",
+                 it, sol.max_residual, sol.seconds);
   return sol;
 }
 

@@ -1,0 +1,17 @@
+// Cusp corners of feature curves (issue 8): see feature_cusps.cpp.
+#pragma once
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace rsp::stages {
+
+// Unflags constrained edges at cusps: wherever two consecutive constrained edges around a vertex
+// bound a sector (run of faces) whose angle at the vertex is below cusp_angle_deg, one of the two is
+// unflagged: not a protected one (boundary, user), else the shorter. constrained: #E of
+// core::HalfedgeMesh(mesh), modified in place; protect: #E. cusp_angle_deg <= 0 disables.
+// Returns the number of unflagged edges.
+int drop_cusp_edges(const core::Mesh& mesh, std::vector<char>& constrained, const std::vector<char>& protect,
+                    double cusp_angle_deg);
+
+}  // namespace rsp::stages

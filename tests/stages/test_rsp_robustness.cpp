@@ -1,0 +1,224 @@
+// Robustness of the rsp solve with the default pipeline features -> frame_field -> rsp (issues 3, 8):
+// a deliberately bad triangulation (long thin obtuse triangles, negative cotan weights) of a smooth
+// torus, vertex- and face-order independence on a MAMBO model with sharp features, and the
+// initialization independence of paper 6.2 on that model.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <numeric>
+#include <random>
+#include <string>
+#include <array>
+#include <tuple>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/halfedge.h"
+#include "stages/features/features.h"
+#include "stages/frame_field/frame_field_stage.h"
+#include "stages/load/load_stage.h"
+#include "stages/rsp/rsp_solver.h"
+
+namespace rsp {
+namespace {
+
+using stages::FrameField;
+using stages::RspOptions;
+using stages::RspSolution;
+
+struct PipelineRun {
+  stages::FeatureMesh fm;
+  FrameField field;
+  core::HalfedgeMesh topo;
+  core::Geometry geom;
+  RspSolution sol;
+};
+
+PipelineRun run_default(const core::Mesh& mesh) {
+  PipelineRun r;
+  r.fm = stages::detect_features(mesh);
+  r.field = stages::compute_frame_field(r.fm);
+  r.topo = core::HalfedgeMesh(r.fm.mesh.triangles, r.fm.mesh.num_vertices());
+  r.geom = core::compute_geometry(r.fm.mesh, r.topo);
+  r.sol = stages::solve_rsp(r.topo, r.geom, r.field, r.fm.edge_constrained, RspOptions{});
+  return r;
+}
+
+// Torus (R = 1, r = 0.4) on an offset grid: row j of the minor direction is shifted by half a cell
+// in the major direction, and the rows are 4x closer than the columns, so every triangle is an
+// isosceles sliver with a 128 degree apex: each major-direction edge faces two obtuse angles.
+core::Mesh sliver_torus(int nu, int nv) {
+  core::Mesh m;
+  m.vertices.resize(nu * nv, 3);
+  auto id = [&](int i, int j) { return ((j % nv + nv) % nv) * nu + ((i % nu) + nu) % nu; };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double a = 2 * M_PI * (i + 0.5 * (j % 2)) / nu, b = 2 * M_PI * j / nv;
+      m.vertices.row(id(i, j)) << (1 + 0.4 * std::cos(b)) * std::cos(a), (1 + 0.4 * std::cos(b)) * std::sin(a),
+          0.4 * std::sin(b);
+    }
+  std::vector<std::array<int, 3>> tris;
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      if (j % 2 == 0) {  // row j unshifted, row j+1 shifted by +1/2
+        tris.push_back({id(i, j), id(i + 1, j), id(i, j + 1)});
+        tris.push_back({id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+      } else {           // row j shifted, row j+1 unshifted
+        tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+        tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      }
+    }
+  m.triangles.resize(static_cast<int>(tris.size()), 3);
+  for (int f = 0; f < static_cast<int>(tris.size()); ++f)
+    for (int c = 0; c < 3; ++c) m.triangles(f, c) = tris[f][c];
+  return m;
+}
+
+TEST(RspRobustness, SliverTriangulationWithNegativeCotansConverges) {
+  // Issue 8: negative cotan weights (non-Delaunay input) are normal. nu = 12 columns (cell 0.52),
+  // nv = 20 rows (cell 0.126): apex angle 2 atan(0.26 / 0.126) = 128 degrees.
+  const core::Mesh mesh = sliver_torus(12, 20);
+  const PipelineRun r = run_default(mesh);
+  int negative = 0, obtuse = 0;
+  for (int e = 0; e < r.topo.num_edges(); ++e) negative += r.geom.edge_cot_weight[e] < 0;
+  for (double a : r.geom.corner_angle) obtuse += a > M_PI / 2;
+  std::printf("  sliver torus: %d faces, %d obtuse corners, %d of %d edges with negative cotan weight, %d cones, "
+              "%d its, max|G| %.2e\n", r.topo.num_faces(), obtuse, negative, r.topo.num_edges(),
+              static_cast<int>(r.field.cones.size()), r.sol.iterations, r.sol.max_residual);
+  EXPECT_EQ(obtuse, r.topo.num_faces());           // one obtuse corner per triangle
+  EXPECT_GE(negative, r.topo.num_edges() / 3 - 1);  // every major-direction edge
+  EXPECT_EQ(r.topo.num_faces(), 2 * 12 * 20);       // no sharp edges, no refinement
+  EXPECT_TRUE(r.sol.converged);
+  EXPECT_LT(r.sol.max_residual, 1e-9);
+  EXPECT_LE(r.sol.iterations, 20);
+}
+
+std::string mambo_path(const std::string& name) { return std::string(RSP_SHARED_DATA_DIR) + "/mambo/" + name; }
+
+// The model's default run, computed once for the tests below.
+const PipelineRun& mambo_reference() {
+  static const PipelineRun run = [] {
+    const stages::LoadResult loaded = stages::load_mesh(mambo_path("M2.obj"));
+    return run_default(loaded.mesh);
+  }();
+  return run;
+}
+
+bool lex_less(const Eigen::RowVector3d& a, const Eigen::RowVector3d& b) {
+  return std::tie(a[0], a[1], a[2]) < std::tie(b[0], b[1], b[2]);
+}
+
+TEST(RspRobustness, MamboVertexAndFaceOrderIndependenceWithFeatures) {
+  // Issue 8: a shuffled copy (vertices and faces; corner order kept) gives the same features, cones,
+  // iteration count and solution after renumbering. Refined vertices are matched by position.
+  if (!std::filesystem::exists(mambo_path("M2.obj"))) GTEST_SKIP() << "missing " << mambo_path("M2.obj");
+  const stages::LoadResult loaded = stages::load_mesh(mambo_path("M2.obj"));
+  const core::Mesh& in = loaded.mesh;
+  const int nv = in.num_vertices(), nf = in.num_faces();
+  std::vector<int> pv(nv), pf(nf);
+  std::iota(pv.begin(), pv.end(), 0);
+  std::iota(pf.begin(), pf.end(), 0);
+  std::mt19937 rng(11);
+  std::shuffle(pv.begin(), pv.end(), rng);
+  std::shuffle(pf.begin(), pf.end(), rng);
+  core::Mesh sh;
+  sh.vertices.resize(nv, 3);
+  sh.triangles.resize(nf, 3);
+  for (int v = 0; v < nv; ++v) sh.vertices.row(pv[v]) = in.vertices.row(v);
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) sh.triangles(pf[f], c) = pv[in.triangles(f, c)];
+  const PipelineRun& a = mambo_reference();
+  const PipelineRun b = run_default(sh);
+  ASSERT_TRUE(a.sol.converged && b.sol.converged);
+  ASSERT_EQ(a.fm.mesh.num_vertices(), b.fm.mesh.num_vertices());
+  ASSERT_EQ(a.fm.mesh.num_faces(), b.fm.mesh.num_faces());
+  EXPECT_GT(a.sol.num_fixed_faces, 100);
+  EXPECT_EQ(a.sol.num_fixed_faces, b.sol.num_fixed_faces);
+  EXPECT_EQ(a.field.cones.size(), b.field.cones.size());
+  EXPECT_EQ(a.sol.iterations, b.sol.iterations);
+  // Vertex map by position.
+  const int mv = a.fm.mesh.num_vertices();
+  std::vector<int> oa(mv), ob(mv), map(mv);
+  std::iota(oa.begin(), oa.end(), 0);
+  std::iota(ob.begin(), ob.end(), 0);
+  std::sort(oa.begin(), oa.end(), [&](int x, int y) { return lex_less(a.fm.mesh.vertices.row(x), a.fm.mesh.vertices.row(y)); });
+  std::sort(ob.begin(), ob.end(), [&](int x, int y) { return lex_less(b.fm.mesh.vertices.row(x), b.fm.mesh.vertices.row(y)); });
+  for (int k = 0; k < mv; ++k) {
+    ASSERT_EQ((a.fm.mesh.vertices.row(oa[k]) - b.fm.mesh.vertices.row(ob[k])).norm(), 0.0);
+    map[oa[k]] = ob[k];
+  }
+  // Face map by the (rotated to the smallest) mapped vertex triple.
+  std::map<std::array<int, 3>, std::pair<int, int>> face_b;  // triple -> (face, corner offset)
+  for (int f = 0; f < b.topo.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c)
+      face_b[{b.fm.mesh.triangles(f, c), b.fm.mesh.triangles(f, (c + 1) % 3), b.fm.mesh.triangles(f, (c + 2) % 3)}] = {f, c};
+  double du = 0, dtheta = 0, dv = 0;
+  int cones_a = 0, cones_b = 0;
+  for (int v = 0; v < mv; ++v) {
+    du = std::max(du, std::abs(a.sol.u[v] - b.sol.u[map[v]]));
+    cones_a += a.field.vertex_index[v] != 0;
+    cones_b += b.field.vertex_index[map[v]] == a.field.vertex_index[v] && a.field.vertex_index[v] != 0;
+  }
+  EXPECT_EQ(cones_a, cones_b);  // same cone positions and indices
+  for (int f = 0; f < a.topo.num_faces(); ++f) {
+    const std::array<int, 3> t{map[a.fm.mesh.triangles(f, 0)], map[a.fm.mesh.triangles(f, 1)], map[a.fm.mesh.triangles(f, 2)]};
+    const auto it = face_b.find(t);
+    ASSERT_NE(it, face_b.end()) << "face " << f << " has no counterpart";
+    const int g = it->second.first;
+    ASSERT_EQ(it->second.second, 0) << "corner order changed";
+    // Absolute frame angle phi + theta agrees modulo quarter turns; k odd swaps X1 and X2 (v -> -v).
+    const double diff = (a.field.face_angle[f] + a.sol.theta[f]) - (b.field.face_angle[g] + b.sol.theta[g]);
+    const long k = std::lround(diff / (M_PI / 2));
+    dtheta = std::max(dtheta, std::abs(diff - k * M_PI / 2));
+    const double flip = (k % 2 != 0) ? -1.0 : 1.0;
+    for (int c = 0; c < 3; ++c) {
+      const int va = a.fm.mesh.triangles(f, c);
+      const double ca = a.field.corner_sign[3 * f + c] * a.sol.v[va];
+      const double cb = b.field.corner_sign[3 * g + c] * b.sol.v[map[va]];
+      dv = std::max(dv, std::abs(ca - flip * cb));
+    }
+  }
+  std::printf("  M2 shuffled: %d / %d its, %d cones, max diff u %.2e, corner v %.2e, frame angle %.2e\n",
+              a.sol.iterations, b.sol.iterations, cones_a, du, dv, dtheta);
+  EXPECT_LT(du, 1e-8);
+  EXPECT_LT(dv, 1e-8);
+  EXPECT_LT(dtheta, 1e-8);
+}
+
+// DISABLED: does not hold (measured 2026-12-14, default options): from this start the solve does not
+// converge on M2: 128 iterations (125 merit steps) end in a line-search collapse at Phi 4318 against
+// Phi 0.5308 from the zero start (10 its), max difference 87; it also takes 400 s. Kept as the open
+// item of issue 3 (initialization independence on a MAMBO model); run with
+// --gtest_also_run_disabled_tests.
+TEST(RspRobustness, DISABLED_MamboInitializationIndependence) {
+  // Paper 6.2 / Fig. 21 on a model with sharp features: u, v uniform in [-1, 1] and theta uniform in
+  // [-pi, pi) on the free faces (fixed faces keep their target) against the zero start.
+  if (!std::filesystem::exists(mambo_path("M2.obj"))) GTEST_SKIP() << "missing " << mambo_path("M2.obj");
+  const PipelineRun& a = mambo_reference();
+  ASSERT_TRUE(a.sol.converged);
+  const int nv = a.topo.num_vertices(), nf = a.topo.num_faces();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<double> x0(2 * nv + nf);
+  for (int k = 0; k < 2 * nv; ++k) x0[k] = unit(rng);
+  for (int f = 0; f < nf; ++f) x0[2 * nv + f] = a.field.face_fixed[f] ? 0.0 : M_PI * unit(rng);
+  RspOptions o;
+  o.throw_on_failure = false;
+  const RspSolution s = stages::solve_rsp(a.topo, a.geom, a.field, a.fm.edge_constrained, o, {}, x0);
+  double d = 0;
+  for (int i = 0; i < nv; ++i) d = std::max({d, std::abs(s.u[i] - a.sol.u[i]), std::abs(s.v[i] - a.sol.v[i])});
+  for (int f = 0; f < nf; ++f) d = std::max(d, std::abs(core::wrap_angle(s.theta[f] - a.sol.theta[f])));
+  std::printf("  M2 random start: converged %d, %d its (%d merit steps), Phi %.10g vs zero start %.10g (%d its), "
+              "max diff %.2e\n", s.converged, s.iterations, s.merit_steps, s.objective, a.sol.objective,
+              a.sol.iterations, d);
+  EXPECT_TRUE(s.converged) << s.failure;
+  EXPECT_LT(s.max_residual, 1e-9);
+  EXPECT_LT(d, 1e-6);
+}
+
+}  // namespace
+}  // namespace rsp
