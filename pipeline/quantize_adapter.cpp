@@ -39,7 +39,10 @@ const OptionTable<QuantizeOptions>& quantize_options_table() {
                         "above ~1k faces).",
                         Range::between(-1, 2))
           .number("integer_tolerance", &QuantizeOptions::integer_tolerance,
-                  "Max distance to an integer accepted before snapping.", Range::open_closed(0.0, 0.5));
+                  "Max distance to an integer accepted before snapping.", Range::open_closed(0.0, 0.5))
+          .boolean("untangle", &QuantizeOptions::untangle,
+                   "Untangle folded triangles (fold-over-free energy in the reduced seamless variables) before "
+                   "rounding and, with the integers fixed, after it.");
   return table;
 }
 
@@ -57,13 +60,13 @@ namespace {
 
 std::string describe_quantize(const Json& s) {
   if (!s.contains("expected_quads")) return "";
-  char buf[256];
+  char buf[384];
   std::snprintf(buf, sizeof buf,
                 "%lld quads expected (target %.0f), scale %.4g after %d growth step(s), %d integer variables, "
-                "%d rounding solves, flips %d -> %d",
+                "%d rounding solves, flips %d -> %d (untangled input %d)",
                 s.value("expected_quads", 0LL), s.value("target_quads", 0.0), s.value("final_scale", 0.0),
                 s.value("scale_steps", 0), s.value("num_integer_variables", 0), s.value("num_rounding_solves", 0),
-                s.value("flips_before", 0), s.value("flips_after", 0));
+                s.value("flips_before", 0), s.value("flips_after", 0), s.value("flips_after_untangle", 0));
   return buf;
 }
 

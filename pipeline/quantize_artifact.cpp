@@ -94,6 +94,8 @@ Json quantize_report_json(const quantize::QuantizeReport& q, const quantize::Igm
                         {"outcome", t.outcome},
                         {"num_non_positive_faces", t.num_non_positive_faces},
                         {"num_non_positive_before_stiffening", t.num_non_positive_before_stiffening},
+                        {"num_non_positive_after_untangle", t.num_non_positive_after_untangle},
+                        {"num_stuck_faces", t.num_stuck_faces},
                         {"expected_quads", t.expected_quads}});
   }
   Json validity = {{"valid", v.valid},
@@ -121,6 +123,9 @@ Json quantize_report_json(const quantize::QuantizeReport& q, const quantize::Igm
           {"num_rounding_solves", q.num_rounding_solves},
           {"num_stiffening_iterations", q.num_stiffening_iterations},
           {"flips_before", q.flips_before},
+          {"flips_after_untangle", q.flips_after_untangle},
+          {"untangle_summary", q.untangle_summary},
+          {"untangle_seconds", q.untangle_seconds},
           {"flips_after", q.flips_after},
           {"input_seam_residual", q.input_seam_residual},
           {"seconds", q.seconds},

@@ -2,8 +2,11 @@
 // coordinates, feature/boundary iso-values and cut translations; after each rounded batch the
 // seamless map is re-solved in the reduced variables (cotan least squares to the scaled map).
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <memory>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "core/error.h"
@@ -16,6 +19,7 @@
 #include "quantize/grid_math.h"
 #include "quantize/igm_assemble.h"
 #include "quantize/quantize.h"
+#include "quantize/untangle.h"
 
 namespace rsp::quantize {
 
@@ -38,6 +42,9 @@ struct Problem {
   std::vector<double> weight;     // #H cotan weight of the halfedge
   std::vector<int> feature_axis;  // #E: constant coordinate (0 u, 1 v) in chart(face(h0)); -1 none
   int num_cones = 0;
+  std::vector<Vector2d> target_uv;  // #H: disk-chart uv at scale 1 the rounding fits (untangled input)
+  std::vector<std::array<Vector2d, 3>> shape3d;  // #F: 3D triangle in a local frame, scaled to the uv area
+  std::vector<std::array<int, 3>> disk_faces;    // #F: disk vertices of the corners
 };
 
 int var(int dv, int k) { return 2 * dv + k; }
@@ -70,30 +77,36 @@ Problem make_problem(const SeamlessMap& map) {
     p.feature_axis[e] = k;
   }
   for (int v = 0; v < map.mesh.num_vertices(); ++v) p.num_cones += map.vertex_index_quarters[v] != 0;
+  const int nf = p.topo.num_faces();
+  double uv_area = 0.0, area3 = 0.0;
+  p.shape3d.resize(nf);
+  p.disk_faces.resize(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Vector2d d1 = uv[3 * f + 1] - uv[3 * f], d2 = uv[3 * f + 2] - uv[3 * f];
+    uv_area += 0.5 * std::abs(d1.x() * d2.y() - d1.y() * d2.x());
+    const core::Vec3 q0 = map.mesh.vertices.row(map.mesh.triangles(f, 0));
+    const core::Vec3 e1 = core::Vec3(map.mesh.vertices.row(map.mesh.triangles(f, 1))) - q0;
+    const core::Vec3 e2 = core::Vec3(map.mesh.vertices.row(map.mesh.triangles(f, 2))) - q0;
+    const double l1 = e1.norm();
+    const double cr = e1.cross(e2).norm();
+    area3 += 0.5 * cr;
+    p.shape3d[f] = {Vector2d(0, 0), Vector2d(l1, 0),
+                    l1 > 0 ? Vector2d(e1.dot(e2) / l1, cr / l1) : Vector2d(0, 0)};
+    for (int c = 0; c < 3; ++c) p.disk_faces[f][c] = p.charts.corner_disk_vertex[3 * f + c];
+  }
+  const double k3 = area3 > 0 ? std::sqrt(uv_area / area3) : 1.0;
+  for (auto& t : p.shape3d)
+    for (auto& q : t) q *= k3;
+  p.target_uv = p.charts.corner_uv;
   return p;
 }
 
-struct AttemptResult {
-  bool valid = false;
-  std::string outcome;
-  IntegerGridMap igm;
-  IgmValidity validity;
-  int solves = 0;
-  int num_integer = 0;
-  int non_positive_before_stiffening = -1;
-  int stiffening_iterations = 0;
-  int parity_fixes = 0;
-};
-
-AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt) {
-  AttemptResult res;
+// Seam (4.4 form A: rotational seamlessness across cuts) and alignment rows.
+void add_map_constraints(const Problem& p, VariableReducer& red) {
   const auto& topo = p.topo;
   const auto& ch = p.charts;
   const auto& dv = ch.corner_disk_vertex;
-  const int ndv = ch.num_disk_vertices, n = 2 * ndv, ne = topo.num_edges(), nh = topo.num_halfedges();
-  VariableReducer red(n);
-
-  // Hard linear constraints: rotational seamlessness across cuts (4.4 form A) and alignment.
+  const int ne = topo.num_edges();
   for (int e = 0; e < ne; ++e) {
     if (!ch.edge_cut[e]) continue;
     const int h0 = topo.edge_h0(e), h1 = topo.edge_h1(e);
@@ -115,6 +128,106 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     const int h0 = topo.edge_h0(e);
     red.add_equality({{var(dv[HalfedgeMesh::next(h0)], k), 1.0}, {var(dv[h0], k), -1.0}}, 0.0, e);
   }
+}
+
+// Energy sum_h w_h |x_to - x_from - s d0_h|^2 + lambda |x - xref|^2 (gauge), d0 = target_uv edges.
+void assemble_energy(const Problem& p, double scale, const std::vector<double>& face_factor, core::SparseMatrix& a,
+                     Eigen::VectorXd& b) {
+  const auto& dv = p.charts.corner_disk_vertex;
+  const int ndv = p.charts.num_disk_vertices, n = 2 * ndv, nh = p.topo.num_halfedges();
+  Eigen::VectorXd xref = Eigen::VectorXd::Zero(n), cnt = Eigen::VectorXd::Zero(ndv);
+  for (int h = 0; h < nh; ++h) {
+    xref.segment<2>(2 * dv[h]) += scale * p.target_uv[h];
+    cnt[dv[h]] += 1.0;
+  }
+  for (int i = 0; i < ndv; ++i) xref.segment<2>(2 * i) /= std::max(1.0, cnt[i]);
+  std::vector<Eigen::Triplet<double>> trip;
+  b = Eigen::VectorXd::Zero(n);
+  double wsum = 0.0;
+  for (int h = 0; h < nh; ++h) {
+    const double w = p.weight[h] * face_factor[HalfedgeMesh::face(h)];
+    wsum += std::abs(w);
+    const int i = dv[h], j = dv[HalfedgeMesh::next(h)];
+    const Vector2d g = scale * (p.target_uv[HalfedgeMesh::next(h)] - p.target_uv[h]);
+    for (int k = 0; k < 2; ++k) {
+      trip.emplace_back(var(i, k), var(i, k), w);
+      trip.emplace_back(var(j, k), var(j, k), w);
+      trip.emplace_back(var(i, k), var(j, k), -w);
+      trip.emplace_back(var(j, k), var(i, k), -w);
+      b[var(j, k)] += w * g[k];
+      b[var(i, k)] -= w * g[k];
+    }
+  }
+  const double lambda = 1e-9 * std::max(1e-300, wsum / std::max(1, n));
+  for (int i = 0; i < n; ++i) trip.emplace_back(i, i, lambda);
+  b += lambda * xref;
+  a.resize(n, n);
+  a.setFromTriplets(trip.begin(), trip.end());
+}
+
+// Minimizer y of the energy in the reduced variables x = t y + x0.
+Eigen::VectorXd solve_reduced(const core::SparseMatrix& a, const Eigen::VectorXd& b, const core::SparseMatrix& t,
+                              const Eigen::VectorXd& x0) {
+  const core::SparseMatrix h = core::SparseMatrix(t.transpose()) * a * t;
+  const Eigen::VectorXd rhs = t.transpose() * (b - a * x0);
+  core::SparseSolver solver(core::SolverKind::spd);
+  solver.compute(h);
+  return solver.solve(rhs);
+}
+
+// Untangler mesh at `scale`: reference = target triangles, 3D shape where they are not positive.
+// shape_reference: the 3D shapes everywhere (the RSP uv triangles are strongly anisotropic near folds;
+// on fandisk this untangles 16 -> 6 instead of 16 -> 15).
+UntangleMesh untangle_mesh_at(const Problem& p, double scale, bool shape_reference = false) {
+  const int nf = p.topo.num_faces();
+  std::vector<std::array<Vector2d, 3>> ref(nf), fb(nf);
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      ref[f][c] = scale * p.target_uv[3 * f + c];
+      fb[f][c] = scale * p.shape3d[f][c];
+    }
+  return make_untangle_mesh(p.disk_faces, p.charts.num_disk_vertices, shape_reference ? fb : ref, &fb);
+}
+
+// Pre-rounding untangler (QUANTIZE_EXTRACT.md 7 level 1): seamless + aligned map at scale 1.
+UntangleReport untangle_input(Problem& p) {
+  VariableReducer red(2 * p.charts.num_disk_vertices);
+  add_map_constraints(p, red);
+  core::SparseMatrix t, a;
+  Eigen::VectorXd x0, b;
+  red.build(t, x0);
+  assemble_energy(p, 1.0, std::vector<double>(p.topo.num_faces(), 1.0), a, b);
+  Eigen::VectorXd y = solve_reduced(a, b, t, x0);
+  const UntangleMesh um = untangle_mesh_at(p, 1.0, true);
+  const UntangleReport rep = untangle(um, t, x0, y);
+  const Eigen::VectorXd x = t * y + x0;
+  for (int h = 0; h < p.topo.num_halfedges(); ++h) p.target_uv[h] = x.segment<2>(2 * p.charts.corner_disk_vertex[h]);
+  return rep;
+}
+
+struct AttemptResult {
+  bool valid = false;
+  std::string outcome;
+  IntegerGridMap igm;
+  IgmValidity validity;
+  int solves = 0;
+  int num_integer = 0;
+  int non_positive_before_stiffening = -1;
+  int stiffening_iterations = 0;
+  int parity_fixes = 0;
+  int non_positive_after_untangle = -1;
+  int stuck_faces = 0;
+  std::string untangle_log;
+};
+
+AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt) {
+  AttemptResult res;
+  const auto& topo = p.topo;
+  const auto& ch = p.charts;
+  const auto& dv = ch.corner_disk_vertex;
+  const int ndv = ch.num_disk_vertices, n = 2 * ndv, ne = topo.num_edges(), nh = topo.num_halfedges();
+  VariableReducer red(n);
+  add_map_constraints(p, red);
 
   // Integer set.
   std::vector<IntegerFunctional> ints;
@@ -152,51 +265,17 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
   }
   res.num_integer = static_cast<int>(ints.size());
 
-  // Energy sum_h w_h |x_to - x_from - s d0_h|^2 + lambda |x - x0|^2 (gauge).
-  Eigen::VectorXd xref = Eigen::VectorXd::Zero(n), cnt = Eigen::VectorXd::Zero(ndv);
-  for (int h = 0; h < nh; ++h) {
-    xref.segment<2>(2 * dv[h]) += scale * ch.corner_uv[h];
-    cnt[dv[h]] += 1.0;
-  }
-  for (int i = 0; i < ndv; ++i) xref.segment<2>(2 * i) /= cnt[i];
-  core::SparseMatrix a(n, n);
+  core::SparseMatrix a;
   Eigen::VectorXd b;
   std::vector<double> face_factor(topo.num_faces(), 1.0);
-  auto assemble = [&]() {
-  std::vector<Eigen::Triplet<double>> trip;
-  b = Eigen::VectorXd::Zero(n);
-  double wsum = 0.0;
-  for (int h = 0; h < nh; ++h) {
-    const double w = p.weight[h] * face_factor[HalfedgeMesh::face(h)];
-    wsum += std::abs(w);
-    const int i = dv[h], j = dv[HalfedgeMesh::next(h)];
-    const Vector2d g = scale * (ch.corner_uv[HalfedgeMesh::next(h)] - ch.corner_uv[h]);
-    for (int k = 0; k < 2; ++k) {
-      trip.emplace_back(var(i, k), var(i, k), w);
-      trip.emplace_back(var(j, k), var(j, k), w);
-      trip.emplace_back(var(i, k), var(j, k), -w);
-      trip.emplace_back(var(j, k), var(i, k), -w);
-      b[var(j, k)] += w * g[k];
-      b[var(i, k)] -= w * g[k];
-    }
-  }
-  const double lambda = 1e-9 * std::max(1e-300, wsum / std::max(1, n));
-  for (int i = 0; i < n; ++i) trip.emplace_back(i, i, lambda);
-  b += lambda * xref;
-  a.setFromTriplets(trip.begin(), trip.end());
-  };
-  assemble();
+  assemble_energy(p, scale, face_factor, a, b);
 
-  Eigen::VectorXd x;
+  Eigen::VectorXd x, y, x0;
+  core::SparseMatrix t;
   auto solve = [&]() {
-    core::SparseMatrix t;
-    Eigen::VectorXd x0;
     red.build(t, x0);
-    const core::SparseMatrix h = core::SparseMatrix(t.transpose()) * a * t;
-    const Eigen::VectorXd rhs = t.transpose() * (b - a * x0);
-    core::SparseSolver solver(core::SolverKind::spd);
-    solver.compute(h);
-    x = t * solver.solve(rhs) + x0;
+    y = solve_reduced(a, b, t, x0);
+    x = t * y + x0;
     ++res.solves;
   };
   auto value = [&](const IntegerFunctional& f) {
@@ -286,29 +365,45 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     solve();
   }
 
-  // MIQ stiffening (3.1): integers stay fixed, non-positive faces and their neighbours get stiffer.
-  auto non_positive_faces = [&]() {
+  // Repair with the integers fixed: the untangler (7 level 2), then MIQ stiffening (3.1: re-solve
+  // with non-positive faces and their neighbours stiffer) followed by the untangler again.
+  auto non_positive = [&]() {
     std::vector<int> bad;
     for (int f = 0; f < topo.num_faces(); ++f)
       if (core::orient2d_sign(x.segment<2>(2 * dv[3 * f]), x.segment<2>(2 * dv[3 * f + 1]), x.segment<2>(2 * dv[3 * f + 2])) <= 0)
         bad.push_back(f);
     return bad;
   };
-  std::vector<int> bad = non_positive_faces();
+  std::vector<int> bad = non_positive();
   res.non_positive_before_stiffening = static_cast<int>(bad.size());
-  for (int it = 0; it < opt.stiffening_iterations && !bad.empty(); ++it) {
+  std::unique_ptr<UntangleMesh> um;
+  auto run_untangler = [&]() {
+    if (!um) um = std::make_unique<UntangleMesh>(untangle_mesh_at(p, scale));
+    const UntangleReport ur = untangle(*um, t, x0, y);
+    x = t * y + x0;
+    bad = non_positive();
+    res.stuck_faces = ur.stuck_faces;
+    res.untangle_log += (res.untangle_log.empty() ? "" : " | ") + ur.summary();
+  };
+  if (!bad.empty() && opt.untangle) {
+    run_untangler();
+    res.non_positive_after_untangle = static_cast<int>(bad.size());
+  }
+  for (int it = 0; it < opt.stiffening_iterations && !bad.empty() && res.stuck_faces < static_cast<int>(bad.size());
+       ++it) {
     for (const int f : bad) {
       face_factor[f] *= opt.stiffening_factor;
       for (int c = 0; c < 3; ++c) {
-        const int t = topo.twin(3 * f + c);
-        if (t >= 0) face_factor[HalfedgeMesh::face(t)] *= std::sqrt(opt.stiffening_factor);
+        const int tw = topo.twin(3 * f + c);
+        if (tw >= 0) face_factor[HalfedgeMesh::face(tw)] *= std::sqrt(opt.stiffening_factor);
       }
     }
-    assemble();
+    assemble_energy(p, scale, face_factor, a, b);
     solve();
     ++res.stiffening_iterations;
-    bad = non_positive_faces();
+    bad = non_positive();
   }
+  if (!bad.empty() && opt.untangle && res.stiffening_iterations > 0) run_untangler();
 
   std::vector<Vector2d> uv(nh);
   for (int h = 0; h < nh; ++h) uv[h] = x.segment<2>(2 * dv[h]);
@@ -369,6 +464,14 @@ double uv_scale_for_target(const SeamlessMap& map, const QuantizeOptions& opt, d
   return std::sqrt(quads / uv_area);
 }
 
+UntangleReport untangle_seamless_map(SeamlessMap& map) {
+  Problem prob = make_problem(map);
+  const UntangleReport rep = untangle_input(prob);
+  map.corner_uv = prob.target_uv;
+  map.edge_rotation = prob.charts.edge_rotation;
+  return rep;
+}
+
 QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   if (opt.max_scale_steps < 0 || !(opt.multiple_rounding_threshold >= 0.0) || !(opt.integer_tolerance > 0.0))
@@ -376,7 +479,7 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
   QuantizeResult out;
   QuantizeReport& rep = out.report;
   rep.initial_scale = uv_scale_for_target(map, opt, &rep.target_quads);
-  const Problem prob = make_problem(map);
+  Problem prob = make_problem(map);
   rep.num_cones = prob.num_cones;
   rep.num_cut_edges = prob.charts.num_cut_edges;
   rep.input_seam_residual = prob.charts.max_seam_residual;
@@ -389,10 +492,36 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
        << " non-positive input triangles, seam residual " << rep.input_seam_residual;
     core::log_info(os.str());
   }
+  rep.flips_after_untangle = rep.flips_before;
+  if (opt.untangle) {
+    // the glued disk-chart map can differ from the per-face input only by round-off; count there
+    int flips_glued = 0;
+    for (int f = 0; f < map.mesh.num_faces(); ++f)
+      flips_glued += core::orient2d_sign(prob.target_uv[3 * f], prob.target_uv[3 * f + 1], prob.target_uv[3 * f + 2]) <= 0;
+    if (flips_glued > 0) {
+      const UntangleReport ur = untangle_input(prob);
+      rep.flips_after_untangle = ur.flips_after;
+      rep.untangle_summary = ur.summary();
+      rep.untangle_seconds = ur.seconds;
+      core::log_info("quantize: input map " + ur.summary());
+    } else {
+      rep.flips_after_untangle = 0;
+    }
+  }
   for (int step = 0; step <= opt.max_scale_steps; ++step) {
     const double scale = rep.initial_scale * std::pow(std::sqrt(2.0), step);
     const auto ta = std::chrono::steady_clock::now();
     AttemptResult ar = attempt(prob, scale, opt);
+    if (!ar.valid && !opt.round_cut_nodes && ar.outcome.rfind("integer conflict", 0) == 0) {
+      // Parity conflict (a cone or feature forced to a half integer by earlier roundings): retry the
+      // same scale with the cut nodes on integer points before growing the scale (3.2, 4.3).
+      core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome +
+                     "; retrying with the cut nodes rounded first");
+      QuantizeOptions retry = opt;
+      retry.round_cut_nodes = true;
+      ar = attempt(prob, scale, retry);
+      ar.outcome += " (cut nodes rounded)";
+    }
     QuantizeAttempt qa;
     qa.scale = scale;
     qa.valid = ar.valid;
@@ -400,13 +529,15 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
     qa.num_non_positive_faces = ar.igm.corner_uv.empty() ? -1 : ar.validity.num_non_positive_faces;
     qa.expected_quads = ar.validity.expected_quads;
     qa.num_non_positive_before_stiffening = ar.non_positive_before_stiffening;
+    qa.num_non_positive_after_untangle = ar.non_positive_after_untangle;
+    qa.num_stuck_faces = ar.stuck_faces;
     rep.attempts.push_back(qa);
     {
       std::ostringstream os;
       os << "quantize: scale " << scale << " (step " << step << "): " << ar.outcome << ", "
          << ar.validity.expected_quads << " quads, " << ar.solves << " solves (" << ar.stiffening_iterations
          << " stiffening, " << ar.non_positive_before_stiffening << " non-positive before, " << ar.parity_fixes
-         << " parity re-roundings), "
+         << " parity re-roundings)" << (ar.untangle_log.empty() ? "" : "; " + ar.untangle_log) << ", "
          << std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count() << " s";
       core::log_info(os.str());
     }

@@ -7,6 +7,7 @@
 #include "quantize/igm_validity.h"
 #include "quantize/integer_grid_map.h"
 #include "quantize/seamless_map.h"
+#include "quantize/untangle.h"
 
 namespace rsp::quantize {
 
@@ -29,6 +30,8 @@ struct QuantizeOptions {
                                     // parity conflicts (reducer copy per candidate: O(#integers) each,
                                     // too slow above ~1k faces); -1 disables the guard
   double integer_tolerance = 1e-6;  // max distance to an integer accepted before snapping
+  bool untangle = true;             // untangle the input map (seamless + aligned kept exact) before
+                                    // rounding and the rounded map (integers fixed) after it (6.4, 7)
 };
 
 struct QuantizeAttempt {
@@ -36,7 +39,9 @@ struct QuantizeAttempt {
   bool valid = false;
   std::string outcome;              // "valid", or why the attempt failed
   int num_non_positive_faces = -1;  // after rounding and stiffening (-1: not reached)
-  int num_non_positive_before_stiffening = -1;
+  int num_non_positive_before_stiffening = -1;  // right after rounding (before any repair)
+  int num_non_positive_after_untangle = -1;     // after the untangler with the integers fixed
+  int num_stuck_faces = 0;                      // non-positive faces whose vertices are all fixed
   long long expected_quads = 0;
 };
 
@@ -53,6 +58,9 @@ struct QuantizeReport {
   int num_rounding_solves = 0;      // linear solves in the final attempt
   int num_stiffening_iterations = 0; // in the final attempt
   int flips_before = 0;             // non-positive input triangles (exact)
+  int flips_after_untangle = 0;     // non-positive after the pre-rounding untangler (exact)
+  std::string untangle_summary;     // what the pre-rounding untangler did
+  double untangle_seconds = 0.0;
   int flips_after = 0;
   double input_seam_residual = 0.0;
   double seconds = 0.0;
@@ -68,6 +76,10 @@ struct QuantizeResult {
 // uv scale for the target: sqrt(target_quads / uv area), target_quads = target_faces or
 // mesh area / target_edge_length^2. Throws Error(bad_config) when no target is set.
 double uv_scale_for_target(const SeamlessMap& map, const QuantizeOptions& options, double* target_quads = nullptr);
+
+// Untangles the map in place in the reduced seamless + aligned variables (the pre-rounding step of
+// quantize_seamless_map): corner_uv / edge_rotation are rewritten in charts glued along a spanning tree.
+UntangleReport untangle_seamless_map(SeamlessMap& map);
 
 // Greedy MIQ-style rounding with re-solves, growing the scale until the IGM is valid. Throws
 // Error(stage_failed) when no attempt gives a valid map (the message lists the attempts).

@@ -1,0 +1,178 @@
+// Quantize census (issue 5): load -> features -> frame_field -> rsp -> cut -> integrate -> quantize
+// with default options at several target quad counts; prints a Markdown table (success, quads vs
+// target, sqrt(2) scale steps, flips before / after the untangler, time). Usage:
+//   rsp_quantize_census [--load DIR] [--save DIR] [--targets 1000,4000,16000] [--run-all] [mesh ...]
+//     (paths; default: spot, fandisk, every shared mambo model and mambo_S1_evocube)
+//   --load/--save DIR: rsp solution cache DIR/<mesh>.rsp (the format of rsp_param_census);
+//   --max-steps N: at most N sqrt(2) scale growth steps (default: the option's default);
+//   --run-all: also run rsp on the meshes where it is known not to converge yet (otherwise their
+//   rows say "rsp failed" without running it). A stage that throws is reported in its row.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/halfedge.h"
+#include "core/log.h"
+#include "core/mesh.h"
+#include "core/mesh_io.h"
+#include "quantize/from_integrate.h"
+#include "quantize/quantize.h"
+#include "stages/cut/cut_graph.h"
+#include "stages/features/features.h"
+#include "stages/frame_field/frame_field_stage.h"
+#include "stages/integrate/integrate.h"
+#include "stages/rsp/rsp_solver.h"
+
+namespace {
+
+using namespace rsp;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string g_save, g_load;
+bool g_run_all = false;
+int g_max_steps = -1;  // QuantizeOptions::max_scale_steps when >= 0
+std::vector<double> g_targets = {1000, 4000, 16000};
+// rsp does not converge on these yet (issue 8, another helper): skipped unless --run-all.
+const std::set<std::string> kKnownRspFailures = {"M9.obj", "S22.obj", "S26.obj", "S7.obj",
+                                                 "S9.obj", "S25.obj", "mambo_S1_evocube.obj"};
+
+void write_vec(std::ofstream& out, const std::vector<double>& v) {
+  const long n = static_cast<long>(v.size());
+  out.write(reinterpret_cast<const char*>(&n), sizeof n);
+  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
+}
+bool read_vec(std::ifstream& in, std::vector<double>& v, size_t expected) {
+  long n = 0;
+  in.read(reinterpret_cast<char*>(&n), sizeof n);
+  if (!in || n != static_cast<long>(expected)) return false;
+  v.resize(n);
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
+  return static_cast<bool>(in);
+}
+
+std::string one_line(std::string s, size_t max_len = 160) {
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  std::replace(s.begin(), s.end(), '|', '/');
+  if (s.size() > max_len) s = s.substr(0, max_len) + "...";
+  return s;
+}
+
+void census(const std::string& path) {
+  const std::string name = std::filesystem::path(path).filename().string();
+  if (!g_run_all && kKnownRspFailures.count(name)) {
+    std::printf("| %s | | | all | rsp failed (known, not run) | | | | | | | |\n", name.c_str());
+    std::fflush(stdout);
+    return;
+  }
+  std::string stage = "load";
+  try {
+    core::Mesh mesh = core::read_mesh(path);
+    core::normalize_area(mesh);
+    stage = "features";
+    const stages::FeatureMesh fm = stages::detect_features(mesh);
+    stage = "frame_field";
+    const stages::FrameField field = stages::compute_frame_field(fm);
+    const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
+    const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
+    stage = "rsp";
+    stages::RspSolution sol;
+    std::ifstream cached(g_load.empty() ? std::string() : g_load + "/" + name + ".rsp", std::ios::binary);
+    if (cached && read_vec(cached, sol.u, topo.num_vertices()) && read_vec(cached, sol.v, topo.num_vertices()) &&
+        read_vec(cached, sol.theta, topo.num_faces())) {
+      sol.converged = true;  // as saved
+    } else {
+      sol = stages::solve_rsp(topo, geom, field, fm.edge_constrained, stages::RspOptions{});
+      if (!sol.converged) {
+        std::printf("| %s | %d | | all | rsp failed (%d its) | | | | | | | |\n", name.c_str(), topo.num_faces(),
+                    sol.iterations);
+        std::fflush(stdout);
+        return;
+      }
+      if (!g_save.empty()) {
+        std::ofstream out(g_save + "/" + name + ".rsp", std::ios::binary);
+        write_vec(out, sol.u);
+        write_vec(out, sol.v);
+        write_vec(out, sol.theta);
+      }
+    }
+    stage = "cut";
+    const stages::CutGraph cut = stages::build_cut_graph(topo, field);
+    stage = "integrate";
+    const stages::Parameterization p = stages::integrate_parameterization(topo, geom, field, fm.edge_constrained, cut,
+                                                                          sol.u, sol.v, sol.theta, {});
+    const quantize::SeamlessMap map = quantize::seamless_map_from_integrate(fm.mesh, p, fm.edge_constrained, field);
+    for (const double target : g_targets) {
+      quantize::QuantizeOptions opt;
+      opt.target_faces = target;
+      if (g_max_steps >= 0) opt.max_scale_steps = g_max_steps;
+      const auto t0 = Clock::now();
+      try {
+        const quantize::QuantizeResult r = quantize::quantize_seamless_map(map, opt);
+        const auto& q = r.report;
+        const auto& a0 = q.attempts.front();
+        std::printf("| %s | %d | %d | %.0f | yes | %lld (%+.1f%%) | %d | %d | %d | %d / %d | %d | %.2f |\n", name.c_str(),
+                    topo.num_faces(), q.num_cones, target, q.expected_quads,
+                    100.0 * (double(q.expected_quads) / target - 1.0), q.scale_steps, q.flips_before,
+                    q.flips_after_untangle, a0.num_non_positive_before_stiffening,
+                    a0.num_non_positive_after_untangle, q.flips_after, since(t0));
+      } catch (const std::exception& ex) {
+        std::printf("| %s | %d | | %.0f | no: %s | | | | | | | %.2f |\n", name.c_str(), topo.num_faces(), target,
+                    one_line(ex.what()).c_str(), since(t0));
+      }
+      std::fflush(stdout);
+    }
+  } catch (const std::exception& ex) {
+    std::printf("| %s | | | all | %s failed: %s | | | | | | | |\n", name.c_str(), stage.c_str(),
+                one_line(ex.what()).c_str());
+  }
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> paths;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if ((a == "--save" || a == "--load") && i + 1 < argc) {
+      (a == "--save" ? g_save : g_load) = argv[++i];
+    } else if (a == "--targets" && i + 1 < argc) {
+      g_targets.clear();
+      std::stringstream ss(argv[++i]);
+      for (std::string tok; std::getline(ss, tok, ',');) g_targets.push_back(std::stod(tok));
+    } else if (a == "--max-steps" && i + 1 < argc) {
+      g_max_steps = std::stoi(argv[++i]);
+    } else if (a == "--run-all") {
+      g_run_all = true;
+    } else {
+      paths.push_back(a);
+    }
+  }
+  if (paths.empty()) {
+    const std::string dir = RSP_SHARED_DATA_DIR;
+    paths = {dir + "/spot.obj", dir + "/fandisk.obj"};
+    std::vector<std::string> mambo;
+    if (std::filesystem::is_directory(dir + "/mambo"))
+      for (const auto& entry : std::filesystem::directory_iterator(dir + "/mambo"))
+        if (entry.path().extension() == ".obj") mambo.push_back(entry.path().string());
+    std::sort(mambo.begin(), mambo.end());
+    paths.insert(paths.end(), mambo.begin(), mambo.end());
+    paths.push_back(dir + "/mambo_S1_evocube.obj");
+  }
+  std::printf("| mesh | faces | cones | target | success | quads (vs target) | scale steps | flips in | "
+              "after untangle | after rounding / untangle | final | quantize s |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const std::string& p : paths) census(p);
+  return 0;
+}
