@@ -5,11 +5,15 @@
 //     (paths; default: spot, fandisk and every shared mambo model)
 //   --save DIR: write the rsp solution (u, v, theta) to DIR/<mesh>.rsp; --load DIR: read it instead of
 //   solving (fast re-runs of cut + integrate); --detail: classify the flipped triangles;
-//   --min-weight W: IntegrateOptions::min_edge_weight.
+//   --min-weight W: IntegrateOptions::min_edge_weight; --face-fit: IntegrateEnergy::face_fit;
+//   --no-align: no alignment constraints (diagnosis of flips next to features).
 // A stage that throws is reported in the row and the census goes on.
+#include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <fstream>
 #include <filesystem>
@@ -92,6 +96,91 @@ void flip_detail(const core::HalfedgeMesh& topo, const core::Geometry& geom, con
               "constrained edge %d, with a clamped edge weight %d; rsp target triangles inverted %d "
               "(of them flipped in uv %d)\n",
               n, at_cone, near_cone, at_cut, at_feature, at_clamped, target_inverted, flipped_target_inverted);
+  // Shape and per-face target of the flipped triangles: max angle > 120 deg (obtuse), min angle < 10
+  // deg (sliver), a negative halfedge cotan weight, and the face target of the cotan energy
+  // G_f = (1/A) sum_h w_h mu_h e_h^T (RSP_MATH 6.3: sum_h w_h |J e_h - mu_h|^2 = A |J - G_f|^2 + c)
+  // inverted, or the least-squares fit of mu on the three edges inverted; mu closure |sum mu| / |mu|.
+  int obtuse = 0, sliver = 0, negw = 0, g_inv = 0, ls_inv = 0, g_inv_all = 0, ls_inv_all = 0;
+  double closure_flipped = 0, closure_all = 0;
+  for (int f = 0; f < topo.num_faces(); ++f) {
+    const double l01 = geom.halfedge_length[3 * f], l20 = geom.halfedge_length[3 * f + 2];
+    const double a0 = geom.corner_angle[3 * f];
+    const Eigen::Vector2d p1(l01, 0.0), p2(l20 * std::cos(a0), l20 * std::sin(a0));
+    const Eigen::Vector2d e[3] = {p1, p2 - p1, -p2};
+    Eigen::Matrix2d g = Eigen::Matrix2d::Zero(), mue = Eigen::Matrix2d::Zero(), ee = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d closure = Eigen::Vector2d::Zero();
+    double mu_len = 0, amax = 0, amin = 10;
+    bool neg = false;
+    for (int k = 0; k < 3; ++k) {
+      const int h = 3 * f + k;
+      const Eigen::Vector2d& m = p.target_edge_vector[h];
+      g += geom.halfedge_cot_weight[h] * m * e[k].transpose();
+      mue += m * e[k].transpose();
+      ee += e[k] * e[k].transpose();
+      closure += m;
+      mu_len += m.norm() / 3;
+      neg |= geom.halfedge_cot_weight[h] < 0;
+      amax = std::max(amax, geom.corner_angle[h]);
+      amin = std::min(amin, geom.corner_angle[h]);
+    }
+    const bool gi = g.determinant() < 0, li = (mue * ee.inverse()).determinant() < 0;
+    g_inv_all += gi;
+    ls_inv_all += li;
+    closure_all += closure.norm() / mu_len;
+    if (orient[f] >= 0) continue;
+    obtuse += amax > 120 * M_PI / 180;
+    sliver += amin < 10 * M_PI / 180;
+    negw += neg;
+    g_inv += gi;
+    ls_inv += li;
+    closure_flipped += closure.norm() / mu_len;
+  }
+  if (std::getenv("RSP_CENSUS_LIST")) {  // one line per flipped face
+    double mean_area = 0;
+    for (double a : geom.face_area) mean_area += a / topo.num_faces();
+    for (int f = 0; f < topo.num_faces(); ++f) {
+      if (orient[f] >= 0) continue;
+      Eigen::Vector2d closure = Eigen::Vector2d::Zero();
+      double mu_len = 0, amin = 10, amax = 0;
+      for (int k = 0; k < 3; ++k) {
+        closure += p.target_edge_vector[3 * f + k];
+        mu_len += p.target_edge_vector[3 * f + k].norm() / 3;
+        amin = std::min(amin, geom.corner_angle[3 * f + k]);
+        amax = std::max(amax, geom.corner_angle[3 * f + k]);
+      }
+      std::printf("      face %d verts %d %d %d  closure %.3f  area/mean %.2f  angles %.0f..%.0f  cut deg %d %d %d  "
+                  "feat %d %d %d\n",
+                  f, topo.from(3 * f), topo.from(3 * f + 1), topo.from(3 * f + 2), closure.norm() / mu_len,
+                  geom.face_area[f] / mean_area, amin * 180 / M_PI, amax * 180 / M_PI,
+                  cut.vertex_cut_degree[topo.from(3 * f)], cut.vertex_cut_degree[topo.from(3 * f + 1)],
+                  cut.vertex_cut_degree[topo.from(3 * f + 2)],
+                  constrained.empty() ? 0 : constrained[topo.edge(3 * f)],
+                  constrained.empty() ? 0 : constrained[topo.edge(3 * f + 1)],
+                  constrained.empty() ? 0 : constrained[topo.edge(3 * f + 2)]);
+    }
+  }
+  if (std::getenv("RSP_CENSUS_LIST") && !constrained.empty()) {
+    // Constrained edges at a flipped face: angle of mu_h to its alignment axis, and the axis.
+    std::vector<char> near_flip(topo.num_vertices(), 0);
+    for (int f = 0; f < topo.num_faces(); ++f)
+      if (orient[f] < 0)
+        for (int k = 0; k < 3; ++k) near_flip[topo.from(3 * f + k)] = 1;
+    for (int e = 0; e < topo.num_edges(); ++e) {
+      const int h = topo.edge_h0(e);
+      if (!constrained[e] || !(near_flip[topo.from(h)] || near_flip[topo.to(h)]) || p.halfedge_axis[h] < 0) continue;
+      const Eigen::Vector2d& m = p.target_edge_vector[h];
+      const int ax = p.halfedge_axis[h];
+      const Eigen::Vector2d d = p.corner_uv[core::HalfedgeMesh::next(h)] - p.corner_uv[h];
+      std::printf("      feature edge %d (%d-%d) axis %c: mu %+.4f %+.4f (off-axis %.1f deg), uv edge %+.4f %+.4f\n", e,
+                  topo.from(h), topo.to(h), ax == 0 ? 'u' : 'v', m.x(), m.y(),
+                  std::atan2(std::abs(m[1 - ax]), std::abs(m[ax])) * 180 / M_PI, d.x(), d.y());
+    }
+  }
+  std::printf("    flipped: obtuse (>120) %d, sliver (<10) %d, negative halfedge weight %d; cotan face target "
+              "inverted %d (all faces %d), LS face target inverted %d (all faces %d); mean mu closure "
+              "flipped %.2e, all %.2e\n",
+              obtuse, sliver, negw, g_inv, g_inv_all, ls_inv, ls_inv_all, n ? closure_flipped / n : 0.0,
+              closure_all / topo.num_faces());
 }
 
 void census(const std::string& path) {
@@ -162,6 +251,10 @@ int main(int argc, char** argv) {
       (a == "--save" ? g_save : g_load) = argv[++i];
     } else if (a == "--min-weight" && i + 1 < argc) {
       g_integrate.min_edge_weight = std::stod(argv[++i]);
+    } else if (a == "--no-align") {
+      g_integrate.align_constrained = false;
+    } else if (a == "--face-fit") {
+      g_integrate.energy = stages::IntegrateEnergy::face_fit;
     } else if (a == "--detail") {
       g_detail = true;
     } else {

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include <Eigen/Dense>
+
 #include "core/error.h"
 #include "core/log.h"
 #include "core/sparse_solver.h"
@@ -125,6 +127,67 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
     }
   }
 
+  // Sectors between consecutive constrained edges at a vertex whose target uv angle (sum of the
+  // corner angles between the mu's of each corner's two edges) disagrees with the alignment axes of
+  // its two edges: axes equal (in one chart) need an even number of quarter turns, different axes an
+  // odd one; zero quarter turns squeeze the sector. E.g. the fandisk wedge: two feature curves meet
+  // at a cone with a 61 deg target sector, both aligned to v. Reported (logged, listed), not rejected:
+  // the fix belongs to the frame field / rsp (a consistent corner labelling).
+  if (!aligned_edges.empty()) {
+    std::ostringstream detail;
+    for (int vtx = 0; vtx < nv; ++vtx) {
+      const int* begin = topo.vertex_corners_begin(vtx);
+      const int* end = topo.vertex_corners_end(vtx);
+      const int n = static_cast<int>(end - begin);
+      if (n == 0) continue;
+      auto out_axis = [&](int c) { return out.halfedge_axis[c]; };
+      auto in_axis = [&](int c) { return out.halfedge_axis[HalfedgeMesh::prev(c)]; };
+      int start = -1, count = 0;
+      for (int k = 0; k < n; ++k)
+        if (out_axis(begin[k]) >= 0) {
+          ++count;
+          if (start < 0) start = k;
+        }
+      if (count < 2 && !(count == 1 && topo.is_boundary_vertex(vtx))) continue;
+      if (start < 0) continue;
+      double sum = 0;
+      int first = begin[start], jumps = 0;
+      bool fresh = true;
+      for (int s = 0; s < n; ++s) {
+        const int c = begin[(start + s) % n];
+        if (fresh) first = c, jumps = 0;
+        fresh = false;
+        const Eigen::Vector2d a = mu[c], b = -mu[HalfedgeMesh::prev(c)];
+        sum += std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+        if (in_axis(c) < 0) {
+          jumps += cut.halfedge_jump[HalfedgeMesh::prev(c)];  // chart change into the next corner's face
+          continue;
+        }
+        // The sector (first .. c) closes at the incoming constrained edge of corner c (the next
+        // corner's outgoing edge, so the next sector starts there). Its uv angle is q quarter turns,
+        // q = round(target / 90 deg); the two edges' axes (first carried into c's chart) must
+        // differ iff q is odd, and q = 0 squeezes the sector.
+        const int q = static_cast<int>(std::lround(sum / (0.5 * M_PI)));
+        const int axis_first = (out_axis(first) + jumps) % 2, axis_last = in_axis(c);
+        const bool zero = sum < 0.25 * M_PI, parity = (axis_first != axis_last) != (q % 2 != 0);
+        if (zero || parity) {
+          if (out.collapsed_sector_vertices.size() < 8)
+            detail << " vertex " << vtx << " (edges " << topo.edge(first) << ", " << topo.edge(HalfedgeMesh::prev(c))
+                   << ": target angle " << sum * 180.0 / M_PI << " deg, axes " << (axis_first ? 'v' : 'u')
+                   << (axis_last ? 'v' : 'u') << ");";
+          out.collapsed_sector_vertices.push_back(vtx);
+        }
+        sum = 0;
+        fresh = true;
+      }
+    }
+    if (!out.collapsed_sector_vertices.empty())
+      core::log_warn("integrate: " + std::to_string(out.collapsed_sector_vertices.size()) +
+                     " sector(s) between constrained edges whose alignment axes contradict their target angle "
+                     "(rounded to quarter turns) or squeeze them to zero width; expect flipped triangles there:" +
+                     detail.str());
+  }
+
   // Constraint elimination (QUANTIZE_EXTRACT 4.4, form B). Variable 2c + q = coordinate q of copy c;
   // 2 nc + 2a + q = translation t_a of arc a, with x_right = R_a x_left + t_a at every vertex of arc a
   // (R_a = R(-jump pi/2); equivalent to the edge-vector form A along a connected arc). The t_a are
@@ -225,11 +288,36 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
   }
   out.num_free_variables = red.num_free();
 
-  // Energy: sum_h w_h |A_h x - mu_h|^2 with clamped edge weights.
+  // Energy: sum_h w_h |A_h x - g_h|^2. halfedge_cotan: g = mu, clamped edge weights. face_fit:
+  // g_h = G_f e_h with G_f = argmin sum_{h in f} |G e_h - mu_h|^2 (e_h in the face basis), raw cotan
+  // weights: sum_h w_h |J e_h - G e_h|^2 = A |J - G|^2 since sum_h 1/2 cot_h e_h e_h^T = A I.
+  const bool face_fit = options.energy == IntegrateEnergy::face_fit;
+  std::vector<Eigen::Vector2d> target = mu;
+  if (face_fit) {
+    for (int f = 0; f < nf; ++f) {
+      const double l01 = geom.halfedge_length[3 * f], l20 = geom.halfedge_length[3 * f + 2];
+      const double a0 = geom.corner_angle[3 * f];
+      const Eigen::Vector2d p1(l01, 0.0), p2(l20 * std::cos(a0), l20 * std::sin(a0));
+      const Eigen::Vector2d eb[3] = {p1, p2 - p1, -p2};
+      Eigen::Matrix2d me = Eigen::Matrix2d::Zero(), ee = Eigen::Matrix2d::Zero();
+      for (int k = 0; k < 3; ++k) {
+        me += mu[3 * f + k] * eb[k].transpose();
+        ee += eb[k] * eb[k].transpose();
+      }
+      const double det = ee.determinant();
+      if (!(std::abs(det) > 1e-300)) continue;  // degenerate face: keep mu
+      const Eigen::Matrix2d g = me * ee.inverse();
+      for (int k = 0; k < 3; ++k) target[3 * f + k] = g * eb[k];
+    }
+  }
   std::vector<double> w(nh);
   int negative = 0;  // non-Delaunay edges (zero weights of right-angle grids are expected)
-  for (int h = 0; h < nh; ++h) w[h] = geom.halfedge_cot_weight[h];
-  for (int e = 0; e < ne; ++e) {
+  for (int h = 0; h < nh; ++h) {
+    w[h] = geom.halfedge_cot_weight[h];
+    out.num_negative_weights += w[h] < 0;
+    if (face_fit && !std::isfinite(w[h])) w[h] = 0.0;
+  }
+  for (int e = 0; e < ne && !face_fit; ++e) {
     const int h0 = topo.edge_h0(e), h1 = topo.edge_h1(e);
     const double sum = w[h0] + (h1 >= 0 ? w[h1] : 0.0);
     if (sum >= options.min_edge_weight) continue;
@@ -276,7 +364,7 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
         else
           r.emplace_back(static_cast<int>(it.col()), -it.value());
       }
-      const double g = w[h] * (mu[h][q] - (x0[ib] - x0[ia]));
+      const double g = w[h] * (target[h][q] - (x0[ib] - x0[ia]));
       for (const auto& ti : r) {
         if (ti.second == 0) continue;
         b[ti.first] += g * ti.second;
@@ -385,8 +473,9 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
   double num = 0, den = 0;
   for (int h = 0; h < nh; ++h) {
     const Eigen::Vector2d d = out.corner_uv[HalfedgeMesh::next(h)] - out.corner_uv[h];
-    num += w[h] * (d - mu[h]).squaredNorm();
-    den += w[h] * mu[h].squaredNorm();
+    const double wh = std::max(geom.halfedge_cot_weight[h], 0.0);  // same measure for every energy
+    num += wh * (d - mu[h]).squaredNorm();
+    den += wh * mu[h].squaredNorm();
   }
   out.edge_vector_error = den > 0 ? std::sqrt(num / den) : 0.0;
   return out;

@@ -24,15 +24,29 @@
 
 namespace rsp::stages {
 
+// Per-triangle form of the least-squares energy (RSP_MATH 6.3; see integrate.cpp).
+enum class IntegrateEnergy {
+  // sum_h w_h |df_h - mu_h|^2, w_h = 1/2 cot opposite, edge weights clamped at min_edge_weight.
+  // Per face this is A |J - G_f|^2 + const with the cotan-weighted face target
+  // G_f = (1/A) sum_h w_h mu_h e_h^T, which amplifies the non-closure of mu on obtuse triangles.
+  halfedge_cotan,
+  // sum_f A_f |J_f - G_f|^2 with G_f the least-squares fit of mu on the face's three edges
+  // (G_f e_h = mu_h exactly when mu closes). Same matrix as halfedge_cotan without clamping (the
+  // per-face forms are PSD for any triangle shape, negative cotans included).
+  face_fit,
+};
+
 struct IntegrateOptions {
   bool align_constrained = true;        // hard alignment of feature / boundary edges to their axis
-  double min_edge_weight = 1e-5;        // cotan edge weights below this are clamped (RSP_MATH pitfall 8)
+  double min_edge_weight = 1e-5;        // halfedge_cotan: cotan edge weights below this are clamped
+                                        // (RSP_MATH pitfall 8)
   bool reject_forced_degenerate = true; // throw when alignment forces a triangle to zero area
   // Elimination fill bounds (integrate.cpp): rows over the limit are retried with retry_fill_limit,
   // then solved as constraints (solve_constrained_spd).
   core::FillLimit fill_limit{16, 4096};
   core::FillLimit retry_fill_limit{256, 1 << 18};
   int schur_max_rows = 160;             // more deferred rows: KKT (general LU) instead of Schur complement
+  IntegrateEnergy energy = IntegrateEnergy::halfedge_cotan;  // (last: aggregate initializers in tests)
 };
 
 struct Parameterization {
@@ -58,7 +72,7 @@ struct Parameterization {
   double seam_residual = 0.0;               // max over cut edges |f1_j - f1_i - R (f0_j - f0_i)| / extent
   double translation_residual = 0.0;        // max over arc vertices |uv_right - R uv_left - t_a| / extent
   double alignment_residual = 0.0;          // max over aligned edges |cross-axis component| / extent
-  double edge_vector_error = 0.0;           // sqrt(sum w |df - mu|^2 / sum w |mu|^2)
+  double edge_vector_error = 0.0;           // sqrt(sum w |df - mu|^2 / sum w |mu|^2), w = max(1/2 cot, 0)
   int num_seam_rows = 0, num_alignment_rows = 0, num_redundant_rows = 0;
   int num_free_variables = 0;
   int num_deferred_rows = 0;                // rows solved as constraints D y = e instead of eliminated
@@ -67,6 +81,11 @@ struct Parameterization {
   long reduction_nonzeros = 0;              // nonzeros of T (x = T y + x0)
   int max_expression_terms = 0;             // longest row of T (terms of one eliminated variable)
   int num_clamped_weights = 0;
+  int num_negative_weights = 0;             // halfedges with cot(opposite) < 0 (obtuse triangles)
+  // Vertices with a sector between two consecutive constrained edges whose target uv angle (from mu,
+  // rounded to quarter turns) contradicts the two edges' alignment axes, or is below 45 deg (then
+  // alignment squeezes it to zero width). Logged with the edges; flipped triangles follow.
+  std::vector<int> collapsed_sector_vertices;
 };
 
 // mu_h = l_h (a_h cos eta_h, -b_h sin eta_h), a_h = exp((u_i + u_j + v_i^f + v_j^f)/2),

@@ -11,6 +11,8 @@
 #include "core/halfedge.h"
 #include "core/mesh_io.h"
 #include "stages/cut/cut_graph.h"
+#include "stages/features/features.h"
+#include "stages/frame_field/frame_field_stage.h"
 #include "stages/frame_field/reference_frame.h"
 #include "tests/support/mesh_generators.h"
 #include "tests/support/mesh_generators_frame.h"
@@ -216,6 +218,56 @@ TEST(CutGraph, ObjLinesListEveryArc) {
   EXPECT_EQ(l, static_cast<int>(cut.arcs.size()));
   EXPECT_EQ(segments, cut.num_cut_edges);
   std::remove(path.c_str());
+}
+
+// Genus and boundary together: a torus with two holes (genus 1, two loops) and the pipeline's own
+// field (features -> frame_field, cones and boundary cones on feature curves) on shared meshes.
+TEST(CutGraph, TorusWithTwoHoles) {
+  core::Mesh torus = core::make_torus(24, 12);
+  std::vector<int> keep;
+  for (int f = 0; f < torus.num_faces(); ++f)
+    if (f != 10 && f != 11 && f != 150 && f != 151 && f != 152) keep.push_back(f);
+  core::Mesh holed;
+  holed.vertices = torus.vertices;
+  holed.triangles.resize(static_cast<int>(keep.size()), 3);
+  for (size_t i = 0; i < keep.size(); ++i) holed.triangles.row(static_cast<int>(i)) = torus.triangles.row(keep[i]);
+  Case s(holed);
+  ASSERT_EQ(s.topo.genus(), 1);
+  ASSERT_EQ(s.topo.num_boundary_loops(), 2);
+  const CutGraph cut = build_cut_graph(s.topo, s.field);
+  expect_disk(s, cut, 1);  // chi = 1 and one loop although the input has chi = -2 and two loops
+  EXPECT_EQ(s.topo.euler_characteristic(), -2);
+  // The cut must reach both holes (a boundary vertex on the cut has 1 + cut-degree copies).
+  for (const auto& loop : s.topo.boundary_loops()) {
+    int on_cut = 0;
+    for (int h : loop) on_cut += cut.vertex_cut_degree[s.topo.from(h)] > 0;
+    EXPECT_GT(on_cut, 0);
+  }
+}
+
+TEST(CutGraph, PipelineFieldOnSharedFeatureMeshes) {
+  const std::string dir = RSP_SHARED_DATA_DIR;
+  for (const auto& [name, genus] : {std::pair<std::string, int>{"fandisk.obj", 0}, {"mambo/M1.obj", 9}}) {
+    std::ifstream probe(dir + "/" + name);
+    if (!probe) GTEST_SKIP() << "shared mesh missing: " << name;
+    SCOPED_TRACE(name);
+    core::Mesh mesh = core::read_mesh(dir + "/" + name);
+    core::normalize_area(mesh);
+    const FeatureMesh fm = detect_features(mesh);
+    const FrameField field = compute_frame_field(fm);
+    const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
+    ASSERT_EQ(topo.genus(), genus);
+    EXPECT_GT(field.cones.size() + field.boundary_cones.size(), 0u);
+    const CutGraph cut = build_cut_graph(topo, field);
+    const CutCheck chk = check_cut_graph(topo, field, cut);
+    EXPECT_TRUE(chk.ok()) << chk.summary();
+    EXPECT_EQ(chk.euler_characteristic, 1);
+    EXPECT_EQ(chk.boundary_loops, 1);
+    EXPECT_EQ(chk.cones_off_cut, 0);
+    EXPECT_EQ(chk.cycle_rank, 2 * genus);
+    std::printf("  %s: %zu cones, %d cut edges, %zu arcs, cycle rank %d\n", name.c_str(), field.cones.size(),
+                cut.num_cut_edges, cut.arcs.size(), chk.cycle_rank);
+  }
 }
 
 }  // namespace
