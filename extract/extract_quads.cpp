@@ -29,8 +29,8 @@ struct Walk {
 
 std::string ids(const std::vector<int>& v) {
   std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? " " : "") + std::to_string(v[i]);
-  return s + "]";
+  for (size_t i = 0; i < v.size() && i < 16; ++i) s += (i ? " " : "") + std::to_string(v[i]);
+  return s + (v.size() > 16 ? " ...]" : "]");
 }
 
 // Left-turn rule (2.10): from the target, continue with the local edge clockwise of the reverse one.
@@ -81,7 +81,7 @@ std::string ExtractReport::summary(bool with_rejected_faces) const {
      << ", traces through folds " << num_traces_through_folds << "\n";
   os << "extract: quads " << num_quads << " (uv area " << uv_area << "), walks " << num_walks << ", rejected faces "
      << num_faces_rejected << ", boundary loops in/out " << boundary_loops_input << "/" << num_output_boundary_loops
-     << ", chi in/out " << euler_input << "/" << euler_output << ", cones " << num_cones << ", cone valence mismatches "
+     << ", holes " << num_holes << ", chi in/out " << euler_input << "/" << euler_output << ", cones " << num_cones << ", cone valence mismatches "
      << cone_valence_mismatches << "\n";
   if (with_rejected_faces)
     for (const auto& r : rejected_faces) os << "extract: rejected face " << r << "\n";
@@ -163,7 +163,7 @@ ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const Extra
 
   // Manifold assembly (2.10): accept a face only if it is a quad with 4 distinct vertices whose
   // directed edges are all unused and whose undirected edges stay on at most two faces.
-  std::vector<std::vector<int>> accepted, all_faces;
+  std::vector<std::vector<int>> accepted;
   std::set<std::pair<int, int>> directed;
   std::map<std::pair<int, int>, int> undirected;
   auto reject = [&](const Walk& w, const std::string& why) {
@@ -177,7 +177,6 @@ ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const Extra
       ++rep.num_output_boundary_loops;
       continue;
     }
-    all_faces.push_back(w.vertices);
     if (!w.problem.empty()) {
       reject(w, w.problem);
       continue;
@@ -235,9 +234,25 @@ ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const Extra
   if (check.euler_characteristic != rep.euler_input)
     errors.push_back("Euler characteristic changed: input " + std::to_string(rep.euler_input) + ", output " +
                      std::to_string(check.euler_characteristic));
+  // Hole detection (7 level 4, 8.1): an output boundary loop with a vertex that is not on the input
+  // boundary is a hole left by rejected or untraced faces.
+  {
+    std::vector<std::vector<int>> faces;
+    for (const auto& f : accepted) faces.push_back(f);
+    std::string first;
+    for (const auto& loop : boundary_vertex_loops(faces)) {
+      bool on_input_boundary = true;
+      for (int g : loop) on_input_boundary = on_input_boundary && s.gv[g].boundary;
+      if (on_input_boundary) continue;
+      if (rep.num_holes++ == 0) first = std::to_string(loop.size()) + " edges through grid vertices " + ids(loop);
+    }
+    if (rep.num_holes > 0)
+      errors.push_back(std::to_string(rep.num_holes) + " holes (output boundary loops off the input boundary; first: " +
+                       first + ")");
+  }
   if (check.num_boundary_loops != rep.boundary_loops_input)
     errors.push_back("boundary loops: input " + std::to_string(rep.boundary_loops_input) + ", output " +
-                     std::to_string(check.num_boundary_loops) + " (holes)");
+                     std::to_string(check.num_boundary_loops) + (rep.num_holes > 0 ? " (holes)" : ""));
   if (options.require_uv_area_match && std::abs(rep.num_quads - rep.uv_area) > 1e-6 * (1.0 + std::abs(rep.uv_area)))
     errors.push_back(std::to_string(rep.num_quads) + " quads but the uv area is " + std::to_string(rep.uv_area));
   for (int g = 0; g < static_cast<int>(s.gv.size()); ++g) {
@@ -249,7 +264,7 @@ ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const Extra
                        std::to_string(check.valence[g]) + ", expected " + std::to_string(gv.expected_valence));
     }
   }
-  if (!errors.empty()) fail(errors, all_faces);
+  if (!errors.empty()) fail(errors, accepted);
   std::string text = rep.summary();
   text.pop_back();
   core::log_info(text);

@@ -26,7 +26,8 @@ struct ExtractOptions {
   int max_trace_steps = 100000;        // triangles crossed by one grid edge before giving up
   bool require_uv_area_match = true;   // fail unless #quads == sum of uv triangle areas (8.1)
   std::string failure_output_prefix;   // if set and the stage fails: writes <prefix>_partial.obj
-                                       // (all walked faces) and <prefix>_report.txt
+                                       // (the accepted quads over all grid vertices; rejected faces
+                                       // and holes are listed in the report) and <prefix>_report.txt
 };
 
 struct ExtractReport {
@@ -44,6 +45,7 @@ struct ExtractReport {
   std::vector<std::string> rejected_faces;  // one line per rejected face (grid vertex ids, reason)
   int num_quads = 0;
   int num_output_boundary_loops = 0;
+  int num_holes = 0;                     // output boundary loops not on the input boundary (8.1)
   int euler_input = 0, euler_output = 0;
   int boundary_loops_input = 0;
   int num_cones = 0;                     // interior vertices with index != 0

@@ -39,6 +39,33 @@ std::string QuadMeshCheck::summary() const {
   return os.str();
 }
 
+std::vector<std::vector<int>> boundary_vertex_loops(const std::vector<std::vector<int>>& faces) {
+  std::set<std::pair<int, int>> directed;
+  for (const auto& f : faces)
+    for (size_t i = 0; i < f.size(); ++i) directed.insert({f[i], f[(i + 1) % f.size()]});
+  std::map<int, std::vector<int>> out;
+  for (const auto& [a, b] : directed)
+    if (!directed.count({b, a})) out[a].push_back(b);
+  std::set<std::pair<int, int>> seen;
+  std::vector<std::vector<int>> loops;
+  for (const auto& [a0, outs] : out)
+    for (int b0 : outs) {
+      if (seen.count({a0, b0})) continue;
+      std::vector<int> loop;
+      int a = a0, b = b0;
+      while (!seen.count({a, b})) {
+        seen.insert({a, b});
+        loop.push_back(a);
+        auto it = out.find(b);
+        if (it == out.end()) break;
+        a = b;
+        b = it->second.front();
+      }
+      loops.push_back(std::move(loop));
+    }
+  return loops;
+}
+
 QuadMeshCheck check_polygon_mesh(int nv, const std::vector<std::vector<int>>& faces) {
   QuadMeshCheck c;
   c.num_faces = static_cast<int>(faces.size());

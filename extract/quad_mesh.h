@@ -42,6 +42,10 @@ struct QuadMeshCheck {
   std::string summary() const;   // one line, names every failed count
 };
 
+// Boundary loops of a polygon mesh as vertex cycles (directed edges without a reverse, chained;
+// at a vertex with several outgoing boundary edges the first is taken).
+std::vector<std::vector<int>> boundary_vertex_loops(const std::vector<std::vector<int>>& faces);
+
 QuadMeshCheck check_polygon_mesh(int num_vertices, const std::vector<std::vector<int>>& faces);
 QuadMeshCheck check_quad_mesh(const QuadMesh& mesh);
 

@@ -195,6 +195,10 @@ QuadMetrics compute_quad_metrics(const QuadMesh& qm, const core::Mesh& input, co
     m.hausdorff_input_to_quad = iq.max / diag;
     m.hausdorff = std::max(m.hausdorff_quad_to_input, m.hausdorff_input_to_quad);
     m.mean_distance = 0.5 * (qi.mean + iq.mean) / diag;
+    for (int v = 0; v < qm.num_vertices(); ++v)
+      if (used[v])
+        m.vertex_distance_max =
+            std::max(m.vertex_distance_max, std::sqrt(in_tree.squared_distance(to_point(qm.vertices.row(v)))) / diag);
   }
 
   // Feature coverage: sub-segments of input feature edges whose midpoint is near a quad edge.

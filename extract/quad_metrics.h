@@ -39,6 +39,7 @@ struct QuadMetrics {
   double hausdorff = 0.0;              // two-sided: max of the two one-sided values
   double hausdorff_quad_to_input = 0.0, hausdorff_input_to_quad = 0.0;
   double mean_distance = 0.0;          // average of the two area-weighted one-sided means
+  double vertex_distance_max = 0.0;    // max distance of a quad vertex to the input surface (8.1: ~0)
   double bbox_diagonal = 0.0;          // of the input, user units
   // Fraction of input feature length within feature_tolerance * diagonal of some quad edge
   // (1 when the input has no features; feature_length = 0 then).

@@ -1,6 +1,7 @@
 #include "pipeline/extract_adapter.h"
 
 #include <cstdio>
+#include <filesystem>
 
 #include "pipeline/config.h"
 #include "pipeline/extract_artifact.h"
@@ -11,6 +12,7 @@
 namespace rsp::pipeline {
 using extract::ExtractOptions;
 using extract::MetricsOptions;
+using extract::SmoothOptions;
 using O = ExtractStageOptions;
 
 const OptionTable<ExtractStageOptions>& extract_options_table() {
@@ -31,6 +33,19 @@ const OptionTable<ExtractStageOptions>& extract_options_table() {
                    "Fail unless the quad count equals the summed uv area of the integer-grid map.")
           .path("failure_output_prefix", &ExtractOptions::failure_output_prefix,
                 "If set and the stage fails: write <prefix>_partial.obj and <prefix>_report.txt; \"\" for none.")
+          .boolean("write_partial", &O::write_partial,
+                   "On failure write the partial mesh and the report beside the output (<output stem>_partial.obj, "
+                   "<output stem>_report.txt) unless failure_output_prefix is set.")
+          .integer<int>("smooth_iterations", &SmoothOptions::iterations,
+                        "Gauss-Seidel sweeps of surface-constrained Laplacian smoothing (vertices stay on the input "
+                        "surface, feature vertices on their curves, cones and corners fixed); 0 = off, as in the paper.",
+                        Range::at_least(0))
+          .number("smooth_step", &SmoothOptions::step, "Smoothing: relaxation factor toward the neighbour average.",
+                  Range::open_closed(0.0, 1.0))
+          .number("smooth_min_scaled_jacobian", &SmoothOptions::min_scaled_jacobian,
+                  "Smoothing: a move may not push an incident quad's scaled Jacobian below this (or below its old "
+                  "value if that is lower).",
+                  Range::at_least(-1.0))
           .number("histogram_bin_degrees", &MetricsOptions::histogram_bin_degrees,
                   "Metrics: bin width of the corner-angle-deviation histogram (0..90 degrees).",
                   Range::open_closed(0.0, 90.0))
@@ -62,7 +77,15 @@ std::string describe_extract(const Json& s) {
                 m.value("interior_irregular", 0), m.value("boundary_irregular", 0), a.value("median", 0.0),
                 a.value("mean", 0.0), a.value("p95", 0.0), a.value("max", 0.0), m.value("scaled_jacobian_min", 0.0),
                 m.value("hausdorff", 0.0), m.value("euler_input", 0), m.value("euler_output", 0));
-  return buf;
+  std::string out = buf;
+  if (m.contains("unsmoothed")) {
+    const Json& u = m["unsmoothed"];
+    const Json& ua = u.value("angle_deviation_deg", Json::object());
+    std::snprintf(buf, sizeof buf, "; unsmoothed: deviation median %.2f / mean %.2f / max %.2f deg, Hausdorff %.2e",
+                  ua.value("median", 0.0), ua.value("mean", 0.0), ua.value("max", 0.0), u.value("hausdorff", 0.0));
+    out += buf;
+  }
+  return out;
 }
 
 }  // namespace
@@ -71,7 +94,7 @@ void register_extract_stage(StageRegistry& registry) {
   registry.add_codec(extract_artifact_codec());
   StageDef s;
   s.name = "extract";
-  s.version = 1;
+  s.version = 3;
   s.options = &extract_options_table();
   s.inputs = {"features", "quantize"};
   s.output = kExtractArtifactType;
@@ -89,16 +112,37 @@ void register_extract_stage(StageRegistry& registry) {
       const core::Vec3 x = igm.mesh.vertices.row(i).transpose();
       igm.mesh.vertices.row(i) = qa.transform.to_user(x).transpose();
     }
-    extract::ExtractResult r = extract::extract_quad_mesh(igm, options);
+    ExtractOptions eo = options;
+    if (options.write_partial && eo.failure_output_prefix.empty() && !ctx.config.output.empty()) {
+      const std::filesystem::path p(ctx.config.output);
+      eo.failure_output_prefix = (p.parent_path() / p.stem()).string();
+    }
+    extract::ExtractResult r = extract::extract_quad_mesh(igm, eo);
     const stages::FeatureMesh input = feature_mesh_in_user_units(fma);
     MetricsOptions mo = options;
     mo.target_faces = int(derive_goals(ctx.config.target, core::surface_area(input.mesh)).faces);
-    const extract::QuadMetrics metrics =
-        extract::compute_quad_metrics(r.mesh, input.mesh, input.edge_constrained, mo);
+    Json metrics_json, smooth_json = {{"iterations", 0}};
+    if (options.iterations > 0) {
+      const Json unsmoothed =
+          quad_metrics_json(extract::compute_quad_metrics(r.mesh, input.mesh, input.edge_constrained, mo));
+      // Held: feature corners and cones (+ boundary corners: index != 0) of the mesh the map lives on.
+      std::vector<int> fixed = input.feature_corners;
+      if (input.mesh.num_vertices() == igm.mesh.num_vertices())
+        for (int v = 0; v < igm.mesh.num_vertices(); ++v)
+          if (igm.vertex_index_quarters[v] != 0) fixed.push_back(v);
+      const extract::SmoothReport sr =
+          extract::smooth_quad_mesh(r.mesh, input.mesh, input.edge_constrained, fixed, options);
+      smooth_json = smooth_report_json(sr, options);
+      metrics_json = quad_metrics_json(extract::compute_quad_metrics(r.mesh, input.mesh, input.edge_constrained, mo));
+      metrics_json["unsmoothed"] = unsmoothed;
+    } else {
+      metrics_json = quad_metrics_json(extract::compute_quad_metrics(r.mesh, input.mesh, input.edge_constrained, mo));
+    }
+    metrics_json["smoothing"] = smooth_json;
     const extract::ExtractReport& e = r.report;
     ExtractArtifact out;
     out.mesh = std::move(r.mesh);
-    out.metrics = quad_metrics_json(metrics);
+    out.metrics = metrics_json;
     out.report_text = e.summary();
     ctx.summary = {{"quads", e.num_quads},
                    {"vertices", out.mesh.num_vertices()},
@@ -113,6 +157,8 @@ void register_extract_stage(StageRegistry& registry) {
                    {"grid_vertices", e.grid_vertices_on_face + e.grid_vertices_on_edge + e.grid_vertices_on_vertex},
                    {"traces_through_folds", e.num_traces_through_folds},
                    {"faces_rejected", e.num_faces_rejected},
+                   {"holes", e.num_holes},
+                   {"smooth_iterations", options.iterations},
                    {"cone_valence_mismatches", e.cone_valence_mismatches},
                    {"metrics", out.metrics},
                    {"metrics_file", kMetricsFile},

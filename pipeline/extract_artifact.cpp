@@ -96,6 +96,7 @@ Json quad_metrics_json(const extract::QuadMetrics& q) {
           {"hausdorff_quad_to_input", q.hausdorff_quad_to_input},
           {"hausdorff_input_to_quad", q.hausdorff_input_to_quad},
           {"mean_distance", q.mean_distance},
+          {"vertex_distance_max", q.vertex_distance_max},
           {"distances_relative_to", "input bounding-box diagonal"},
           {"bbox_diagonal", q.bbox_diagonal},
           {"feature_coverage", q.feature_coverage},
@@ -104,6 +105,21 @@ Json quad_metrics_json(const extract::QuadMetrics& q) {
           {"euler_output", q.euler_output},
           {"boundary_loops_input", q.boundary_loops_input},
           {"boundary_loops_output", q.boundary_loops_output}};
+}
+
+Json smooth_report_json(const extract::SmoothReport& r, const extract::SmoothOptions& o) {
+  return {{"iterations", o.iterations},
+          {"step", o.step},
+          {"min_scaled_jacobian", o.min_scaled_jacobian},
+          {"fixed_vertices", r.fixed_vertices},
+          {"curve_vertices", r.curve_vertices},
+          {"free_vertices", r.free_vertices},
+          {"feature_curves", r.num_curves},
+          {"moves_accepted", r.moves_accepted},
+          {"moves_rejected", r.moves_rejected},
+          {"max_displacement", r.max_displacement},
+          {"max_surface_distance", r.max_surface_distance},
+          {"max_curve_distance", r.max_curve_distance}};
 }
 
 std::string metrics_path_for(const std::string& output) {

@@ -9,6 +9,7 @@
 
 #include "extract/quad_mesh.h"
 #include "extract/quad_metrics.h"
+#include "extract/smooth.h"
 #include "pipeline/artifact.h"
 #include "pipeline/json_util.h"
 
@@ -29,6 +30,8 @@ void write_quad_mesh_artifact_file(const std::string& path, const extract::QuadM
 extract::QuadMesh read_quad_mesh_artifact_file(const std::string& path);
 
 Json quad_metrics_json(const extract::QuadMetrics& metrics);
+// The smoothing facts stored under metrics.json "smoothing".
+Json smooth_report_json(const extract::SmoothReport& report, const extract::SmoothOptions& options);
 
 // out/x.obj -> out/x.metrics.json
 std::string metrics_path_for(const std::string& output);
