@@ -60,6 +60,8 @@ void print_stage(const StageRecord& r, const StageDef* def) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "%-12s %9.3f s  %s", r.stage.c_str(), r.seconds, r.cached ? "(cached)" : "(computed)");
   std::string line = buf;
+  if (r.component >= 0)  // one connected component's run (pipeline/components.h)
+    line = "[component " + std::to_string(r.component) + "/" + std::to_string(r.num_components) + "] " + line;
   std::string extra = summary_text(r.stage, r.summary);
   if (extra.empty() && def && def->describe) extra = def->describe(r.summary);
   if (!extra.empty()) line += "  " + extra;
@@ -210,6 +212,10 @@ int run_cli(const std::vector<std::string>& args) {
         for (const auto& w : r.summary.value("warnings", Json::array())) {
           if (r.cached) core::log_warn("load: " + w.get<std::string>());
         }
+        const int comps = r.summary.value("components", 1);
+        if (comps > 1 && a.run.until != "load")
+          core::log_info("components " + std::to_string(comps) +
+                         ": each is remeshed on its own with the same target density (target.faces split by area)");
       }
     });
     std::string report = report_path_for(cfg.output);
@@ -220,6 +226,23 @@ int run_cli(const std::vector<std::string>& args) {
       write_report(report, report_json);
       core::log_info("output    written to " + result.output_path + " (mesh of stage " + result.output_stage + ")");
       if (has_metrics) core::log_info("metrics   " + metrics_path_for(result.output_path));
+      if (!result.components.empty()) {
+        int remeshed = 0, kept = 0, dropped = 0, failed = 0;
+        for (const auto& c : result.components) {
+          remeshed += c.status == "remeshed";
+          kept += c.status == "kept";
+          dropped += c.status == "dropped";
+          failed += c.status == "failed_kept";
+        }
+        const Json total = result.merged_metrics.value("total", Json::object());
+        core::log_info("components " + std::to_string(result.components.size()) + ": " + std::to_string(remeshed) +
+                       " remeshed, " + std::to_string(kept) + " kept as triangles (too small), " +
+                       std::to_string(dropped) + " dropped (too small), " + std::to_string(failed) +
+                       " failed and kept as triangles; " +
+                       std::to_string(total.value("num_quads", 0LL)) + " quads, " +
+                       std::to_string(total.value("kept_triangles", 0LL)) + " triangles" +
+                       (total.value("pure_quad", true) ? " (pure quad)" : " (not pure quad)"));
+      }
       core::log_info("report    " + report);
     } else {
       core::log_info("stopped after " + result.last_stage + " (--until); no output written");

@@ -18,13 +18,32 @@ const OptionTable<LoadOptions>& load_options_table() {
   static const auto table =
       OptionTable<LoadOptions>("load")
           .boolean("allow_multiple_components", &LoadOptions::allow_multiple_components,
-                   "Accept meshes with several connected components (otherwise rejected).")
+                   "Accept meshes with several connected components: each is remeshed on its own with the same "
+                   "target density and the output holds all of them (false: such meshes are rejected).")
           .number("degenerate_area_relative", &LoadOptions::degenerate_area_relative,
                   "A triangle with area <= this * (bounding-box diagonal)^2 is rejected as degenerate.",
                   Range::between(0.0, 1e-2))
+          .enumeration("small_components", &LoadOptions::small_components,
+                       {{"keep", stages::SmallComponents::keep}, {"drop", stages::SmallComponents::drop}},
+                       "A component too small for one quad at the target size is kept as its input triangles "
+                       "(the output is then not pure quad) or dropped; either way it is reported.")
+          .enumeration("failed_components", &LoadOptions::failed_components,
+                       {{"fail", stages::FailedComponents::fail}, {"keep", stages::FailedComponents::keep}},
+                       "Several components: when a later stage fails on one component, the run fails (exit "
+                       "status of that stage) or that component is kept as its input triangles and reported.")
           .number("stl_weld_relative", &LoadOptions::stl_weld_relative,
                   "STL corners closer than this * bounding-box diagonal are merged into one vertex.",
                   Range::between(0.0, 1e-2))
+          .number("weld_relative", &LoadOptions::weld_relative,
+                  "OBJ/OFF/PLY soups: vertices on open edges closer than this * bounding-box diagonal are merged "
+                  "(the count is reported; 0 disables).",
+                  Range::between(0.0, 1e-2))
+          .boolean("fix_orientation", &LoadOptions::fix_orientation,
+                   "Flip faces to a consistent orientation when the surface is orientable (count reported); "
+                   "false: inconsistent orientation is an error.")
+          .boolean("split_nonmanifold_vertices", &LoadOptions::split_nonmanifold_vertices,
+                   "Give each fan of faces at a vertex where sheets touch its own vertex (surface unchanged, "
+                   "ids reported); false: such vertices are an error.")
           .boolean("remove_unreferenced_vertices", &LoadOptions::remove_unreferenced_vertices,
                    "Drop vertices that no face uses (the count is reported).")
           .boolean("normalize", &LoadOptions::normalize,
@@ -51,7 +70,7 @@ void register_load_stage(StageRegistry& registry) {
 
   StageDef s;
   s.name = "load";
-  s.version = 1;
+  s.version = 2;  // 2: repairs (weld, orientation, non-manifold vertex split)
   s.options = &load_options_table();
   s.output = kMeshArtifactType;
   s.doc = "Read the input mesh (OBJ, OFF, PLY, STL), validate it, normalize it to total area 1.";
@@ -88,7 +107,11 @@ void register_load_stage(StageRegistry& registry) {
                    {"euler_characteristic", r.validation.euler_characteristic},
                    {"genus", r.validation.genus},
                    {"polygons_triangulated", r.read_report.polygons_triangulated},
-                   {"vertices_welded", r.read_report.vertices_welded},
+                   {"vertices_welded", r.repairs.vertices_welded},
+                   {"faces_collapsed_by_welding", r.repairs.faces_collapsed},
+                   {"faces_flipped", r.repairs.faces_flipped},
+                   {"nonmanifold_vertices_split", r.repairs.nonmanifold_vertices_split},
+                   {"split_vertex_ids", r.repairs.split_vertex_ids},
                    {"unreferenced_vertices_removed", r.validation.unreferenced_vertices_removed},
                    {"surface_area", user_surface_area(r.mesh, r.transform)},
                    {"warnings", warnings}};

@@ -22,6 +22,27 @@ Json success_report(const Config& config, const RunResult& result) {
   }
   Json j = {{"status", "ok"}, {"last_stage", result.last_stage}, {"stages", stages},
             {"config", config.to_json()}};
+  if (!result.components.empty()) {  // several connected components (pipeline/components.h)
+    Json comps = Json::array();
+    for (const auto& c : result.components) {
+      Json cs = Json::array();
+      for (const auto& r : c.stages)
+        cs.push_back({{"stage", r.stage}, {"key", r.key}, {"cached", r.cached}, {"seconds", r.seconds},
+                      {"summary", r.summary}});
+      Json one = {{"component", c.index},
+                       {"status", c.status},
+                       {"faces", c.faces},
+                       {"area", c.area},
+                       {"area_share", c.area_share},
+                       {"expected_quads", c.expected_quads},
+                       {"target", c.target},
+                       {"stages", cs}};
+      if (!c.error.is_null()) one["error"] = c.error;
+      comps.push_back(one);
+    }
+    j["components"] = comps;
+    if (result.merged_metrics.is_object()) j["total"] = result.merged_metrics.value("total", Json::object());
+  }
   if (result.output_written) {
     j["output"] = result.output_path;
     j["output_stage"] = result.output_stage;

@@ -26,6 +26,22 @@ struct StageRecord {
   std::string cache_dir;    // entry directory; empty when the cache is disabled or unwritable
   std::string note;         // e.g. "corrupt cache entry (file mesh.bin does not match its SHA-256); recomputed"
   Json summary;             // facts reported by the stage (counts, area, warnings)
+  int component = -1;       // >= 0: the record of one connected component's run (see components.h)
+  int num_components = 0;   // with component >= 0: how many components the mesh has
+};
+
+// One connected component's run when the loaded mesh has several (pipeline/components.h).
+struct ComponentRecord {
+  int index = 0;
+  int faces = 0;                 // input triangles of the component
+  double area = 0.0;             // user units
+  double area_share = 0.0;
+  double expected_quads = 0.0;   // area / target edge length^2
+  Json target;                   // the component's target (faces split by area share)
+  std::string status;            // "remeshed", "kept" or "dropped" (too small for one quad), "stopped" (--until),
+                                 // "failed_kept" (a stage failed, load.failed_components = keep)
+  Json error;                    // with "failed_kept": stage, error, message
+  std::vector<StageRecord> stages;  // the stages after load
 };
 
 struct RunResult {
@@ -34,6 +50,8 @@ struct RunResult {
   bool output_written = false;
   std::string output_path;
   std::string output_stage;  // the stage whose artifact was written as the output
+  std::vector<ComponentRecord> components;  // empty unless the loaded mesh has several components
+  Json merged_metrics;       // per-component and total metrics of a merged output (else null)
 };
 
 // A stage failed; code() is the stage's error code (bad_input_data, missing_input, stage_failed ...).
@@ -54,7 +72,10 @@ std::string stage_cache_key(const StageDef& stage, const ArtifactCodec& codec, c
 // Throws Error(usage) if --until / --force name an unknown stage (with a suggestion).
 void validate_run_options(const StageRegistry& registry, const RunOptions& options);
 
-// Runs the pipeline up to options.until; writes config.output when the last stage of the pipeline
+// Runs the pipeline up to options.until. When the first stage is `load` and its mesh has several
+// connected components, the later stages run once per component (own cache keys, target split by
+// area share) and the output is merged (pipeline/components.h); result.stages then holds the load
+// record and, per later stage, a record summing the components' times. writes config.output when the last stage of the pipeline
 // ran and config.output is set. The output is the artifact of the last stage whose codec has
 // write_output (a cross field is not a mesh: the refined mesh of `features` is written until a
 // later stage produces one). `on_stage` is called after each stage with its record.

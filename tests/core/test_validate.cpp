@@ -96,7 +96,7 @@ TEST_P(ValidateBadMesh, GivesSpecificCodeAndMessage) {
   fs::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllKinds, ValidateBadMesh, ::testing::ValuesIn(rsp::testing::all_bad_mesh_kinds()),
+INSTANTIATE_TEST_SUITE_P(AllKinds, ValidateBadMesh, ::testing::ValuesIn(rsp::testing::validate_rejected_kinds()),
                          [](const ::testing::TestParamInfo<BadMeshKind>& info) {
                            return std::string(rsp::testing::bad_mesh_kind_name(info.param));
                          });

@@ -1,5 +1,7 @@
 #include "tests/support/bad_meshes.h"
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -50,14 +52,27 @@ const char* bad_mesh_kind_name(BadMeshKind kind) {
     case BadMeshKind::inconsistent_orientation: return "inconsistent_orientation";
     case BadMeshKind::non_manifold_vertex: return "non_manifold_vertex";
     case BadMeshKind::multiple_components: return "multiple_components";
+    case BadMeshKind::non_orientable: return "non_orientable";
   }
   return "unknown";
 }
 
+std::vector<BadMeshKind> validate_rejected_kinds() {
+  std::vector<BadMeshKind> kinds;
+  for (int k = 0; k <= static_cast<int>(BadMeshKind::non_orientable); ++k)
+    kinds.push_back(static_cast<BadMeshKind>(k));
+  return kinds;
+}
+
+std::vector<BadMeshKind> repaired_mesh_kinds() {
+  return {BadMeshKind::inconsistent_orientation, BadMeshKind::non_manifold_vertex, BadMeshKind::multiple_components};
+}
+
 std::vector<BadMeshKind> all_bad_mesh_kinds() {
   std::vector<BadMeshKind> kinds;
-  for (int k = 0; k <= static_cast<int>(BadMeshKind::multiple_components); ++k)
-    kinds.push_back(static_cast<BadMeshKind>(k));
+  const auto repaired = repaired_mesh_kinds();
+  for (BadMeshKind k : validate_rejected_kinds())
+    if (std::find(repaired.begin(), repaired.end(), k) == repaired.end()) kinds.push_back(k);
   return kinds;
 }
 
@@ -170,6 +185,25 @@ BadMeshCase write_bad_mesh(BadMeshKind kind, const std::string& dir) {
       b.octahedron_faces(second);
       obj("multiple_components");
       c.message_fragments = {"2 connected components", "8, 8", "allow_multiple_components"};
+      return c;
+    }
+    case BadMeshKind::non_orientable: {
+      const int n = 8;  // t_i = 2i, b_i = 2i + 1 across the band; the last quad is glued twisted
+      for (int i = 0; i < n; ++i) {
+        const double u = 2 * M_PI * i / n;
+        for (int s = 0; s < 2; ++s) {
+          const double w = s ? -0.3 : 0.3;
+          b.v((1 + w * std::cos(u / 2)) * std::cos(u), (1 + w * std::cos(u / 2)) * std::sin(u), w * std::sin(u / 2));
+        }
+      }
+      for (int i = 0; i < n; ++i) {
+        const int t0 = 2 * i, b0 = 2 * i + 1;
+        const int t1 = i + 1 < n ? 2 * (i + 1) : 1, b1 = i + 1 < n ? 2 * (i + 1) + 1 : 0;
+        b.f(t0, b0, b1);
+        b.f(t0, b1, t1);
+      }
+      obj("moebius_strip");
+      c.message_fragments = {"non-orientable surface"};
       return c;
     }
   }

@@ -24,6 +24,7 @@ enum class BadMeshKind {
   inconsistent_orientation,  // face 5 flipped: faces 1 and 5 both traverse 2 -> 1
   non_manifold_vertex,       // two octahedra glued at vertex 0 only
   multiple_components,       // two disjoint octahedra (8 + 8 faces)
+  non_orientable,            // Moebius strip, 8 quads split in two (16 faces)
 };
 
 struct BadMeshCase {
@@ -37,8 +38,14 @@ struct BadMeshCase {
 // Short name of a kind, e.g. "non_manifold_edge" (same as BadMeshCase::name; no file is written).
 const char* bad_mesh_kind_name(BadMeshKind kind);
 
-// All kinds, in declaration order.
+// The kinds the `load` stage rejects (its default repairs do not apply), in declaration order:
+// every kind except inconsistent_orientation, non_manifold_vertex and multiple_components.
 std::vector<BadMeshKind> all_bad_mesh_kinds();
+// The kinds core::validate_mesh rejects but `load` repairs or accepts by default (issue #9):
+// inconsistent_orientation (faces flipped), non_manifold_vertex (split), multiple_components.
+std::vector<BadMeshKind> repaired_mesh_kinds();
+// Every kind (core::validate_mesh rejects each of them with the case's code and fragments).
+std::vector<BadMeshKind> validate_rejected_kinds();
 
 // Writes the file for `kind` into the existing directory `dir` and returns the case description.
 BadMeshCase write_bad_mesh(BadMeshKind kind, const std::string& dir);
