@@ -20,3 +20,7 @@ foreach(src ${RSP_CENSUS_SOURCES})
   target_compile_definitions(rsp_${name} PRIVATE
     RSP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data/meshes")
 endforeach()
+
+# rsp-bench: batch runner, peers, metrics tool, speed benchmark (issue 7); the CI quality gate.
+add_subdirectory(batch)
+add_subdirectory(gate)

@@ -1,0 +1,238 @@
+#include "benchmarks/batch/row.h"
+
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "benchmarks/batch/metrics_tool.h"
+#include "benchmarks/batch/polygon_obj.h"
+#include "core/error.h"
+#include "extract/quad_mesh.h"
+#include "pipeline/extract_artifact.h"
+#include "pipeline/report.h"
+
+namespace rsp::pipeline::bench {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool read_json_file(const std::string& path, Json& out) {
+  std::ifstream in(path);
+  if (!in) return false;
+  try {
+    out = Json::parse(in);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+void fill_process(Row& r, const ProcessResult& p, double time_limit) {
+  r.exit_code = p.exit_code;
+  r.wall_seconds = p.wall_seconds;
+  r.cpu_seconds = p.cpu_seconds;
+  r.peak_rss_mb = p.peak_rss_mb;
+  if (!p.started) {
+    r.status = "failed";
+    r.error = "not_started";
+    r.message = describe(p, time_limit);
+  } else if (p.timed_out) {
+    r.status = "timeout";
+    r.error = "timeout";
+    r.message = describe(p, time_limit);
+  } else if (p.signaled) {
+    r.status = "crashed";
+    r.error = "signal";
+    r.message = describe(p, time_limit);
+  }
+}
+}  // namespace
+
+double Row::num(const char* key) const {
+  auto it = metrics.find(key);
+  return it != metrics.end() && it->is_number() ? it->get<double>() : kNaN;
+}
+
+double Row::angle(const char* key) const {
+  auto a = metrics.find("angle_deviation_deg");
+  if (a == metrics.end() || !a->is_object()) return kNaN;
+  auto it = a->find(key);
+  return it != a->end() && it->is_number() ? it->get<double>() : kNaN;
+}
+
+int Row::faces() const {
+  const double f = num("num_faces");
+  return std::isnan(f) ? 0 : static_cast<int>(f);
+}
+
+int Row::irregular() const {
+  const double a = num("interior_irregular"), b = num("boundary_irregular");
+  return std::isnan(a) ? 0 : static_cast<int>(a + (std::isnan(b) ? 0 : b));
+}
+
+Json Row::to_json() const {
+  Json st = Json::array();
+  for (const auto& [s, t] : stage_seconds) st.push_back({{"stage", s}, {"seconds", t}});
+  Json j = {{"model", model},         {"tool", tool},
+            {"status", status},       {"exit_code", exit_code},
+            {"target_faces", target_faces},
+            {"valid_quad_mesh", valid_quad_mesh},
+            {"wall_seconds", wall_seconds}, {"cpu_seconds", cpu_seconds},
+            {"peak_rss_mb", peak_rss_mb},   {"stage_seconds", st},
+            {"cached_stages", cached_stages},
+            {"metrics", metrics}};
+  if (!stage.empty()) j["stage"] = stage;
+  if (!error.empty()) j["error"] = error;
+  if (!message.empty()) j["message"] = message;
+  if (!mesh_check.empty()) j["mesh_check"] = mesh_check;
+  if (!output_path.empty()) j["output"] = output_path;
+  return j;
+}
+
+Row Row::from_json(const Json& j) {
+  Row r;
+  r.model = j.value("model", "");
+  r.tool = j.value("tool", "");
+  r.status = j.value("status", "failed");
+  r.stage = j.value("stage", "");
+  r.error = j.value("error", "");
+  r.message = j.value("message", "");
+  r.exit_code = j.value("exit_code", -1);
+  r.target_faces = j.value("target_faces", 0);
+  r.metrics = j.value("metrics", Json::object());
+  r.valid_quad_mesh = j.value("valid_quad_mesh", false);
+  r.mesh_check = j.value("mesh_check", "");
+  if (auto st = j.find("stage_seconds"); st != j.end() && st->is_array())
+    for (const auto& s : *st) r.stage_seconds.emplace_back(s.value("stage", ""), s.value("seconds", 0.0));
+  r.wall_seconds = j.value("wall_seconds", 0.0);
+  r.cpu_seconds = j.value("cpu_seconds", 0.0);
+  r.peak_rss_mb = j.value("peak_rss_mb", 0.0);
+  r.cached_stages = j.value("cached_stages", 0);
+  r.output_path = j.value("output", "");
+  return r;
+}
+
+std::string log_tail(const std::string& path, int lines) {
+  std::ifstream in(path);
+  std::deque<std::string> last;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    last.push_back(line);
+    if (static_cast<int>(last.size()) > lines) last.pop_front();
+  }
+  std::string out;
+  for (const auto& l : last) out += (out.empty() ? "" : " | ") + l;
+  return out;
+}
+
+void check_output_mesh(Row& row) {
+  try {
+    const PolygonMesh m = read_polygon_obj(row.output_path);
+    const extract::QuadMeshCheck c = extract::check_polygon_mesh(static_cast<int>(m.vertices.rows()), m.faces);
+    row.valid_quad_mesh = c.is_valid_quad_mesh() && c.num_faces > 0;
+    row.mesh_check = c.summary();
+  } catch (const std::exception& e) {
+    row.valid_quad_mesh = false;
+    row.mesh_check = e.what();
+  }
+}
+
+Row rsp_row(const std::string& model, int target_faces, const ProcessResult& p, double time_limit,
+            const std::string& output, const std::string& log_path) {
+  Row r;
+  r.model = model;
+  r.tool = kOurs;
+  r.target_faces = target_faces;
+  r.output_path = output;
+  fill_process(r, p, time_limit);
+  if (!p.started || p.timed_out || p.signaled) {
+    const std::string tail = log_tail(log_path, 1);
+    if (!tail.empty()) r.message += "; last log line: " + tail;
+    return r;
+  }
+  Json report;
+  const bool have_report = read_json_file(report_path_for(output), report);
+  if (have_report && report.is_object()) {
+    if (auto st = report.find("stages"); st != report.end() && st->is_array())
+      for (const auto& s : *st)
+        if (s.contains("stage") && s.contains("seconds")) {
+          r.stage_seconds.emplace_back(s["stage"].get<std::string>(), s["seconds"].get<double>());
+          r.cached_stages += s.value("cached", false) ? 1 : 0;
+        }
+  }
+  if (p.exit_code == 0) {
+    if (!have_report || report.value("status", "") != "ok") {
+      r.message = "exit 0 but no ok report.json";
+      r.stage = "report";
+      return r;
+    }
+    if (!read_json_file(metrics_path_for(output), r.metrics)) {
+      r.message = "exit 0 but no metrics.json";
+      r.stage = "metrics";
+      return r;
+    }
+    r.status = "ok";
+    check_output_mesh(r);
+    return r;
+  }
+  r.status = "failed";
+  if (have_report && report.value("status", "") == "failed") {
+    r.stage = report.value("stage", "");
+    r.error = report.value("error", "");
+    r.message = report.value("message", "");
+  } else {
+    r.error = "exit_" + std::to_string(p.exit_code);
+    r.message = "exit " + std::to_string(p.exit_code) + " without a failure report; " + log_tail(log_path, 2);
+  }
+  return r;
+}
+
+Row peer_row(const std::string& model, const std::string& tool, int target_faces, const ProcessResult& p,
+             double time_limit, const std::string& input, const std::string& output,
+             const std::string& log_path) {
+  Row r;
+  r.model = model;
+  r.tool = tool;
+  r.target_faces = target_faces;
+  r.output_path = output;
+  fill_process(r, p, time_limit);
+  if (!p.started || p.timed_out || p.signaled) {
+    r.stage = "peer";
+    return r;
+  }
+  std::error_code ec;
+  if (p.exit_code != 0 || !fs::exists(output, ec)) {
+    r.stage = "peer";
+    r.error = "exit_" + std::to_string(p.exit_code);
+    r.message = (p.exit_code != 0 ? "exit " + std::to_string(p.exit_code) : std::string("no output file")) +
+                "; " + log_tail(log_path, 2);
+    return r;
+  }
+  try {
+    r.metrics = metrics_for_files(input, output, target_faces);
+  } catch (const std::exception& e) {
+    r.stage = "metrics";
+    r.error = "metrics";
+    r.message = e.what();
+    return r;
+  }
+  r.status = "ok";
+  check_output_mesh(r);
+  return r;
+}
+
+Row skipped_row(const std::string& model, const std::string& tool, const std::string& note) {
+  Row r;
+  r.model = model;
+  r.tool = tool;
+  r.status = "skipped";
+  r.message = note;
+  return r;
+}
+
+}  // namespace rsp::pipeline::bench
