@@ -135,10 +135,12 @@ TEST_F(CliTest, MultipleComponentsAcceptedWhenAllowed) {
                  " --set stages.load.allow_multiple_components=true");
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("2 component(s)"), std::string::npos) << r.err;
-  // The reference frame of frame_field needs one component: the full run stops there (exit 65).
+  // Each component runs the chain on its own. The two octahedra have only sharp edges, so every
+  // face is feature-aligned and the rsp solve is over-constrained (a known limit, README Status):
+  // the run fails in rsp (exit 1) and the message names the component.
   CliRun full = rsp("--input " + quote(c.path) + " --output o.obj --no-cache --set stages.load.allow_multiple_components=true");
-  EXPECT_EQ(full.status, 65) << full.err;
-  EXPECT_NE(full.err.find("error: stage frame_field failed: build_reference_frame: mesh has 2 connected components"),
+  EXPECT_EQ(full.status, 1) << full.err;
+  EXPECT_NE(full.err.find("error: stage rsp failed: component 0 of 2 (8 faces): rsp: over-constrained"),
             std::string::npos) << full.err;
 }
 
@@ -192,7 +194,7 @@ TEST_F(CliTest, SuccessPrintsParametersStagesAndOutput) {
   // Parameters first, then the stage line, then derived goals and where the output went.
   auto pos = [&](const std::string& s) { return r.err.find(s); };
   ASSERT_NE(pos("target    3000 quads"), std::string::npos) << r.err;
-  ASSERT_NE(pos("stages.load: allow_multiple_components=false"), std::string::npos) << r.err;
+  ASSERT_NE(pos("stages.load: allow_multiple_components=true"), std::string::npos) << r.err;
   ASSERT_NE(pos("(computed)  2930 vertices, 5856 triangles, genus 0"), std::string::npos) << r.err;
   ASSERT_NE(pos("goals     3000 quads, edge length"), std::string::npos) << r.err;
   ASSERT_NE(pos("output    written to " + out), std::string::npos) << r.err;

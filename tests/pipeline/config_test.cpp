@@ -68,7 +68,7 @@ TEST_F(ConfigTest, MinimalConfigFillsDefaults) {
   EXPECT_EQ(c.target.faces, 3000);
   EXPECT_TRUE(c.cache.enabled);
   const Json& load_opts = c.stage_options("load");
-  EXPECT_EQ(load_opts["allow_multiple_components"], false);
+  EXPECT_EQ(load_opts["allow_multiple_components"], true);
   EXPECT_DOUBLE_EQ(load_opts["degenerate_area_relative"].get<double>(), 1e-12);
   EXPECT_EQ(load_opts["normalize"], true);
   EXPECT_EQ(load_opts.size(), pipeline::load_options_table().specs().size());
