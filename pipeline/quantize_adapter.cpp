@@ -38,6 +38,13 @@ const OptionTable<QuantizeOptions>& quantize_options_table() {
                         "Parity-conflict guard for cones (0), cut nodes (1), features (2); -1 disables it (slow "
                         "above ~1k faces).",
                         Range::between(-1, 2))
+          .integer<int>("parity_repair_max_class", &QuantizeOptions::parity_repair_max_class,
+                        "Parity repair while rounding cones (0), cut nodes (1), features (2): when a rounded "
+                        "value forces an open cone or feature coordinate off the integers, try the neighbouring "
+                        "integers instead; -1 disables it.",
+                        Range::between(-1, 2))
+          .boolean("untangle_angle_check", &QuantizeOptions::untangle_angle_check,
+                   "Discard an untangled rounded map that changes uv angle sums at vertices.")
           .number("integer_tolerance", &QuantizeOptions::integer_tolerance,
                   "Max distance to an integer accepted before snapping.", Range::open_closed(0.0, 0.5))
           .boolean("untangle", &QuantizeOptions::untangle,

@@ -339,6 +339,37 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     std::sort(cand.begin(), cand.end());
     double cum = 0.0;
     const size_t min_batch = static_cast<size_t>(std::ceil(opt.min_batch_fraction * cand.size()));
+    // Parity repair (6.3): snapshot once per batch, undo + replay only when a value conflicts.
+    const bool repair = cls <= opt.parity_repair_max_class;
+    std::unique_ptr<VariableReducer> snapshot;
+    std::vector<std::pair<int, double>> committed;
+    std::vector<int> watch;
+    if (repair) {
+      snapshot = std::make_unique<VariableReducer>(red);
+      for (const int j : open)
+        if (ints[j].priority_class <= std::max(2, cls)) watch.push_back(j);
+    }
+    std::vector<char> now_determined;
+    auto forced_off_integer = [&]() {
+      now_determined.assign(watch.size(), 0);
+      for (size_t w = 0; w < watch.size(); ++w) {
+        double c = 0.0;
+        if (!reduced(ints[watch[w]], &c).empty()) continue;
+        if (std::abs(c - std::round(c)) > opt.integer_tolerance) return true;
+        now_determined[w] = 1;
+      }
+      return false;
+    };
+    auto prune_watch = [&]() {  // determined (integer) values stay determined for the rest of the batch
+      size_t o = 0;
+      for (size_t w = 0; w < watch.size(); ++w)
+        if (!now_determined[w]) watch[o++] = watch[w];
+      watch.resize(o);
+    };
+    auto restore = [&]() {
+      red = *snapshot;
+      for (const auto& [ci, ct] : committed) red.add_equality(ints[ci].terms, ct, -1);
+    };
     for (size_t k = 0; k < cand.size(); ++k) {
       if (k >= std::max<size_t>(1, min_batch) && cum + cand[k].first > opt.multiple_rounding_threshold) break;
       cum += cand[k].first;
@@ -355,11 +386,35 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
           }
         if (target != std::round(v)) ++res.parity_fixes;
       }
+      if (repair) {
+        double fv = 0.0;
+        if (reduced(f, &fv).empty()) continue;  // determined by this batch's earlier values (checked)
+        const double other = v >= target ? target + 1 : target - 1;
+        const double tries[4] = {target, other, 2 * target - other, 2 * other - target};
+        bool ok = false;
+        for (const double t : tries) {
+          const core::RowResult rr = red.add_equality(f.terms, t, -1);
+          if (rr.status != core::RowStatus::inconsistent && !forced_off_integer()) {
+            committed.push_back({cand[k].second, t});
+            prune_watch();
+            if (t != std::round(v)) ++res.parity_fixes;
+            ok = true;
+            break;
+          }
+          restore();
+        }
+        (void)ok;  // left open when no neighbour fits: a later batch (or the conflict report) handles it
+        continue;
+      }
       const core::RowResult rr = red.add_equality(f.terms, target, -1);
       if (rr.status == core::RowStatus::inconsistent) {
         res.outcome = "integer conflict while rounding a batch";
         return res;
       }
+    }
+    if (repair && committed.empty()) {
+      res.outcome = "integer conflict: no neighbouring integer of the open values avoids a parity conflict";
+      return res;
     }
     remaining = open;
     solve();
@@ -377,10 +432,37 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
   std::vector<int> bad = non_positive();
   res.non_positive_before_stiffening = static_cast<int>(bad.size());
   std::unique_ptr<UntangleMesh> um;
+  // Vertices whose uv angle sum differs from the cone index ((4 - q) pi/2 interior, (2 - q) pi/2 on
+  // the boundary): the untangler only guarantees positive triangles and can move 2 pi between a cone
+  // and a neighbour (seen on mambo S1); such a result is discarded.
+  auto bad_angle_sums = [&]() {
+    std::vector<double> sum(topo.num_vertices(), 0.0);
+    for (int f = 0; f < topo.num_faces(); ++f)
+      for (int c = 0; c < 3; ++c) {
+        const Vector2d p0 = x.segment<2>(2 * dv[3 * f + c]);
+        const Vector2d e1 = x.segment<2>(2 * dv[3 * f + (c + 1) % 3]) - p0;
+        const Vector2d e2 = x.segment<2>(2 * dv[3 * f + (c + 2) % 3]) - p0;
+        sum[p.map->mesh.triangles(f, c)] += std::atan2(e1.x() * e2.y() - e1.y() * e2.x(), e1.dot(e2));
+      }
+    int nbad = 0;
+    for (int v = 0; v < topo.num_vertices(); ++v) {
+      if (topo.is_isolated_vertex(v)) continue;
+      const double expect = ((topo.is_boundary_vertex(v) ? 2 : 4) - p.map->vertex_index_quarters[v]) * M_PI / 2;
+      nbad += std::abs(sum[v] - expect) > 0.25 * M_PI;
+    }
+    return nbad;
+  };
   auto run_untangler = [&]() {
     if (!um) um = std::make_unique<UntangleMesh>(untangle_mesh_at(p, scale));
+    const Eigen::VectorXd y_before = y;
+    const int angles_before = opt.untangle_angle_check ? bad_angle_sums() : 0;
     const UntangleReport ur = untangle(*um, t, x0, y);
     x = t * y + x0;
+    if (opt.untangle_angle_check && bad_angle_sums() > angles_before) {
+      y = y_before;
+      x = t * y + x0;
+      res.untangle_log += (res.untangle_log.empty() ? "" : " | ") + std::string("untangled map discarded (uv angle sums)");
+    }
     bad = non_positive();
     res.stuck_faces = ur.stuck_faces;
     res.untangle_log += (res.untangle_log.empty() ? "" : " | ") + ur.summary();

@@ -29,6 +29,12 @@ struct QuantizeOptions {
   int parity_guard_max_class = -1;  // check rounding of cones (0), cut nodes (1), features (2) for
                                     // parity conflicts (reducer copy per candidate: O(#integers) each,
                                     // too slow above ~1k faces); -1 disables the guard
+  int parity_repair_max_class = 2;  // rounding cones (0), cut nodes (1), features (2): after each
+                                    // rounded value, re-check the open integers of these classes; if one
+                                    // is forced off the integers (a half-integer holonomy fixed point
+                                    // c = (I-R)^-1 t, 2.5 / 6.3) undo from a per-batch snapshot and try the
+                                    // neighbouring integers (a copy per conflict, not per candidate); -1 off
+  bool untangle_angle_check = true;  // discard an untangled rounded map that changes uv angle sums
   double integer_tolerance = 1e-6;  // max distance to an integer accepted before snapping
   bool untangle = true;             // untangle the input map (seamless + aligned kept exact) before
                                     // rounding and the rounded map (integers fixed) after it (6.4, 7)
