@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "benchmarks/census_meshes.h"
 #include "core/geometry.h"
 #include "core/halfedge.h"
 #include "core/mesh.h"
@@ -263,13 +264,7 @@ int main(int argc, char** argv) {
   }
   if (paths.empty()) {
     const std::string dir = RSP_SHARED_DATA_DIR;
-    paths = {dir + "/spot.obj", dir + "/fandisk.obj"};
-    std::vector<std::string> mambo;
-    if (std::filesystem::is_directory(dir + "/mambo"))
-      for (const auto& entry : std::filesystem::directory_iterator(dir + "/mambo"))
-        if (entry.path().extension() == ".obj") mambo.push_back(entry.path().string());
-    std::sort(mambo.begin(), mambo.end());
-    paths.insert(paths.end(), mambo.begin(), mambo.end());
+    paths = rsp::bench::default_census_meshes(dir);
   }
   std::printf("%-12s %6s %5s %4s %6s %5s %7s %7s %8s %8s %6s %6s %7s %6s %6s\n", "mesh", "faces", "cones", "its",
               "flips", "degen", "orth_l2", "orthmax", "seam", "align", "t_feat", "t_fld", "t_rsp", "t_cut", "t_int");

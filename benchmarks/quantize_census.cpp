@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "benchmarks/census_meshes.h"
 #include "core/geometry.h"
 #include "core/halfedge.h"
 #include "core/log.h"
@@ -161,13 +162,7 @@ int main(int argc, char** argv) {
   }
   if (paths.empty()) {
     const std::string dir = RSP_SHARED_DATA_DIR;
-    paths = {dir + "/spot.obj", dir + "/fandisk.obj"};
-    std::vector<std::string> mambo;
-    if (std::filesystem::is_directory(dir + "/mambo"))
-      for (const auto& entry : std::filesystem::directory_iterator(dir + "/mambo"))
-        if (entry.path().extension() == ".obj") mambo.push_back(entry.path().string());
-    std::sort(mambo.begin(), mambo.end());
-    paths.insert(paths.end(), mambo.begin(), mambo.end());
+    paths = rsp::bench::default_census_meshes(dir);
     paths.push_back(dir + "/mambo_S1_evocube.obj");
   }
   std::printf("| mesh | faces | cones | target | success | quads (vs target) | scale steps | flips in | "

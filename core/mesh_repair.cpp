@@ -1,5 +1,6 @@
 // Repairs with plain arrays (like core/validate.cpp: the inputs here are the ones a halfedge
 // structure cannot be built from).
+#include "core/union_find.h"
 #include "core/mesh_repair.h"
 
 #include <algorithm>
@@ -15,19 +16,6 @@
 namespace rsp::core {
 namespace {
 
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(static_cast<size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // Undirected edges as runs of halfedges h = 3f + c (corner c -> c+1), sorted by (lo, hi, h).
 struct Edges {

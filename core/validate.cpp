@@ -1,5 +1,6 @@
 // Mesh validation with plain arrays and sorting (independent of core/halfedge.h on purpose: it must
 // diagnose exactly the inputs the halfedge structure cannot be built from).
+#include "core/union_find.h"
 #include "core/validate.h"
 
 #include <algorithm>
@@ -26,19 +27,6 @@ std::string tri_str(const MatX3i& t, int f) {
   return "(" + std::to_string(t(f, 0)) + ", " + std::to_string(t(f, 1)) + ", " + std::to_string(t(f, 2)) + ")";
 }
 
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(static_cast<size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // One halfedge h = 3f + c (corner c to c+1) keyed by its undirected edge.
 struct EdgeRecord {

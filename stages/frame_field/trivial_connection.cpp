@@ -1,3 +1,4 @@
+#include "core/union_find.h"
 #include "stages/frame_field/trivial_connection.h"
 
 #include <cmath>
@@ -11,6 +12,8 @@
 namespace rsp::stages {
 namespace {
 
+using core::UnionFind;
+
 using Triplet = Eigen::Triplet<double>;
 constexpr double kQuarter = M_PI / 2.0;
 
@@ -18,20 +21,6 @@ double wrap_quarter(double a) {  // to (-pi/4, pi/4]
   return a - std::ceil(a / kQuarter - 0.5) * kQuarter;
 }
 
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  bool unite(int a, int b) {
-    a = find(a), b = find(b);
-    if (a == b) return false;
-    parent[std::max(a, b)] = std::min(a, b);
-    return true;
-  }
-};
 
 // x = C^T (C C^T)^{-1} b: the minimal-norm solution of C x = b (C full row rank).
 Eigen::VectorXd min_norm_solve(const core::SparseMatrix& c, const Eigen::VectorXd& b) {

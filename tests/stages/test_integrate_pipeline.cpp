@@ -23,6 +23,27 @@
 namespace rsp::stages {
 namespace {
 
+// features -> frame_field -> rsp -> cut with default options on an area-normalized copy of a mesh.
+core::Mesh area_normalized(core::Mesh mesh) {
+  core::normalize_area(mesh);
+  return mesh;
+}
+struct DefaultChain {
+  FeatureMesh fm;
+  FrameField field;
+  core::HalfedgeMesh topo;
+  core::Geometry geom;
+  RspSolution sol;
+  CutGraph cut;
+  explicit DefaultChain(const core::Mesh& mesh)
+      : fm(detect_features(area_normalized(mesh))),
+        field(compute_frame_field(fm)),
+        topo(fm.mesh.triangles, fm.mesh.num_vertices()),
+        geom(core::compute_geometry(fm.mesh, topo)),
+        sol(solve_rsp(topo, geom, field, fm.edge_constrained, RspOptions{})),
+        cut(build_cut_graph(topo, field)) {}
+};
+
 struct PipelineRow {
   double h = 0, proto_orth_mean = 0, seconds_rsp = 0, seconds_cut_integrate = 0;
   ParamReport report;
@@ -130,15 +151,14 @@ TEST(IntegratePipeline, SpherifiedCubeZeroFlipsAndLinearConvergence) {
 TEST(IntegratePipeline, SpotFullChainHasNoFlips) {
   const std::string path = std::string(RSP_SHARED_DATA_DIR) + "/spot.obj";
   if (!std::ifstream(path)) GTEST_SKIP() << "shared mesh missing: " << path;
-  core::Mesh mesh = core::read_mesh(path);
-  core::normalize_area(mesh);
-  const FeatureMesh fm = detect_features(mesh);
-  const FrameField field = compute_frame_field(fm);
-  const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
-  const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
-  const RspSolution sol = solve_rsp(topo, geom, field, fm.edge_constrained, RspOptions{});
+  const DefaultChain chain(core::read_mesh(path));
+  const FeatureMesh& fm = chain.fm;
+  const FrameField& field = chain.field;
+  const core::HalfedgeMesh& topo = chain.topo;
+  const core::Geometry& geom = chain.geom;
+  const RspSolution& sol = chain.sol;
+  const CutGraph& cut = chain.cut;
   ASSERT_TRUE(sol.converged);
-  const CutGraph cut = build_cut_graph(topo, field);
   ASSERT_TRUE(check_cut_graph(topo, field, cut).ok());
   const Parameterization p = integrate_parameterization(topo, geom, field, fm.edge_constrained, cut, sol.u, sol.v,
                                                         sol.theta);
@@ -174,15 +194,14 @@ TEST(IntegratePipeline, SpotFullChainHasNoFlips) {
 TEST(IntegratePipeline, FandiskFlipsStayWithinTheRecordedBound) {
   const std::string path = std::string(RSP_SHARED_DATA_DIR) + "/fandisk.obj";
   if (!std::ifstream(path)) GTEST_SKIP() << "shared mesh missing: " << path;
-  core::Mesh mesh = core::read_mesh(path);
-  core::normalize_area(mesh);
-  const FeatureMesh fm = detect_features(mesh);
-  const FrameField field = compute_frame_field(fm);
-  const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
-  const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
-  const RspSolution sol = solve_rsp(topo, geom, field, fm.edge_constrained, RspOptions{});
+  const DefaultChain chain(core::read_mesh(path));
+  const FeatureMesh& fm = chain.fm;
+  const FrameField& field = chain.field;
+  const core::HalfedgeMesh& topo = chain.topo;
+  const core::Geometry& geom = chain.geom;
+  const RspSolution& sol = chain.sol;
+  const CutGraph& cut = chain.cut;
   ASSERT_TRUE(sol.converged);
-  const CutGraph cut = build_cut_graph(topo, field);
   ASSERT_TRUE(check_cut_graph(topo, field, cut).ok());
   for (IntegrateEnergy energy : {IntegrateEnergy::halfedge_cotan, IntegrateEnergy::face_fit}) {
     IntegrateOptions opt;
