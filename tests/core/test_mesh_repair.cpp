@@ -11,6 +11,7 @@
 #include "core/mesh_io.h"
 #include "core/mesh_repair.h"
 #include "core/validate.h"
+#include "tests/support/bad_meshes.h"
 #include "tests/support/shared_data.h"
 
 using namespace rsp::core;
@@ -137,24 +138,7 @@ TEST(MeshRepairOrient, RandomFlipsOnSphereAndDiskAreUndone) {
 }
 
 TEST(MeshRepairOrient, MoebiusStripIsReportedNotOrientable) {
-  const int n = 8;
-  Mesh m;
-  m.vertices.resize(2 * n, 3);
-  for (int i = 0; i < n; ++i) {
-    const double u = 2 * M_PI * i / n;
-    for (int s = 0; s < 2; ++s) {
-      const double w = s ? -0.3 : 0.3;
-      m.vertices.row(2 * i + s) << (1 + w * std::cos(u / 2)) * std::cos(u), (1 + w * std::cos(u / 2)) * std::sin(u),
-          w * std::sin(u / 2);
-    }
-  }
-  m.triangles.resize(2 * n, 3);
-  for (int i = 0; i < n; ++i) {
-    const int t0 = 2 * i, b0 = 2 * i + 1;
-    const int t1 = i + 1 < n ? 2 * (i + 1) : 1, b1 = i + 1 < n ? 2 * (i + 1) + 1 : 0;
-    m.triangles.row(2 * i) << t0, b0, b1;
-    m.triangles.row(2 * i + 1) << t0, b1, t1;
-  }
+  Mesh m = rsp::testing::moebius_strip_mesh();
   try {
     orient_consistently(m);
     FAIL() << "Moebius strip oriented";

@@ -159,24 +159,7 @@ TEST(Validate, MultipleComponentsAllowedSumsGenus) {
 }
 
 TEST(Validate, MobiusStripIsInconsistentlyOriented) {
-  const int n = 8;  // vertices t_i = 2i, b_i = 2i + 1 across the band; the last quad glues twisted
-  Mesh m;
-  m.vertices.resize(2 * n, 3);
-  for (int i = 0; i < n; ++i) {
-    const double u = 2 * M_PI * i / n;
-    for (int s = 0; s < 2; ++s) {
-      const double w = s ? -0.3 : 0.3;
-      m.vertices.row(2 * i + s) << (1 + w * std::cos(u / 2)) * std::cos(u), (1 + w * std::cos(u / 2)) * std::sin(u),
-          w * std::sin(u / 2);
-    }
-  }
-  m.triangles.resize(2 * n, 3);
-  for (int i = 0; i < n; ++i) {
-    const int t0 = 2 * i, b0 = 2 * i + 1;
-    const int t1 = i + 1 < n ? 2 * (i + 1) : 1, b1 = i + 1 < n ? 2 * (i + 1) + 1 : 0;  // twist at the seam
-    m.triangles.row(2 * i) << t0, b0, b1;
-    m.triangles.row(2 * i + 1) << t0, b1, t1;
-  }
+  Mesh m = rsp::testing::moebius_strip_mesh();
   const std::string msg = error_of(m);
   EXPECT_NE(msg.find("inconsistent orientation"), std::string::npos) << msg;
   EXPECT_NE(msg.find("non-orientable"), std::string::npos) << msg;

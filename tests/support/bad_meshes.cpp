@@ -37,6 +37,28 @@ const int kIdentity[6] = {0, 1, 2, 3, 4, 5};
 
 }  // namespace
 
+core::Mesh moebius_strip_mesh() {
+  const int n = 8;
+  core::Mesh m;
+  m.vertices.resize(2 * n, 3);
+  for (int i = 0; i < n; ++i) {
+    const double u = 2 * M_PI * i / n;
+    for (int s = 0; s < 2; ++s) {
+      const double w = s ? -0.3 : 0.3;
+      m.vertices.row(2 * i + s) << (1 + w * std::cos(u / 2)) * std::cos(u), (1 + w * std::cos(u / 2)) * std::sin(u),
+          w * std::sin(u / 2);
+    }
+  }
+  m.triangles.resize(2 * n, 3);
+  for (int i = 0; i < n; ++i) {
+    const int t0 = 2 * i, b0 = 2 * i + 1;
+    const int t1 = i + 1 < n ? 2 * (i + 1) : 1, b1 = i + 1 < n ? 2 * (i + 1) + 1 : 0;  // twist at the seam
+    m.triangles.row(2 * i) << t0, b0, b1;
+    m.triangles.row(2 * i + 1) << t0, b1, t1;
+  }
+  return m;
+}
+
 const char* bad_mesh_kind_name(BadMeshKind kind) {
   switch (kind) {
     case BadMeshKind::missing_file: return "missing_file";
@@ -188,20 +210,9 @@ BadMeshCase write_bad_mesh(BadMeshKind kind, const std::string& dir) {
       return c;
     }
     case BadMeshKind::non_orientable: {
-      const int n = 8;  // t_i = 2i, b_i = 2i + 1 across the band; the last quad is glued twisted
-      for (int i = 0; i < n; ++i) {
-        const double u = 2 * M_PI * i / n;
-        for (int s = 0; s < 2; ++s) {
-          const double w = s ? -0.3 : 0.3;
-          b.v((1 + w * std::cos(u / 2)) * std::cos(u), (1 + w * std::cos(u / 2)) * std::sin(u), w * std::sin(u / 2));
-        }
-      }
-      for (int i = 0; i < n; ++i) {
-        const int t0 = 2 * i, b0 = 2 * i + 1;
-        const int t1 = i + 1 < n ? 2 * (i + 1) : 1, b1 = i + 1 < n ? 2 * (i + 1) + 1 : 0;
-        b.f(t0, b0, b1);
-        b.f(t0, b1, t1);
-      }
+      const core::Mesh m = moebius_strip_mesh();
+      for (int i = 0; i < m.num_vertices(); ++i) b.v(m.vertices(i, 0), m.vertices(i, 1), m.vertices(i, 2));
+      for (int f = 0; f < m.num_faces(); ++f) b.f(m.triangles(f, 0), m.triangles(f, 1), m.triangles(f, 2));
       obj("moebius_strip");
       c.message_fragments = {"non-orientable surface"};
       return c;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/mesh.h"
 
 namespace rsp::testing {
 
@@ -34,6 +35,10 @@ struct BadMeshCase {
   core::ErrorCode code;                      // expected error code of read_mesh + validate_mesh / load_mesh
   std::vector<std::string> message_fragments;// substrings the error message must contain
 };
+
+// The Moebius strip of BadMeshKind::non_orientable: 8 quads across a twisted band, each split in two
+// (t_i = 2i, b_i = 2i + 1; the last quad is glued twisted, so faces 0 and 15 both traverse 0 -> 1).
+core::Mesh moebius_strip_mesh();
 
 // Short name of a kind, e.g. "non_manifold_edge" (same as BadMeshCase::name; no file is written).
 const char* bad_mesh_kind_name(BadMeshKind kind);
