@@ -38,6 +38,15 @@ const OptionTable<FrameFieldStageOptions>& frame_field_options_table() {
           .integer<int>("seed_face", &FrameFieldOptions::seed_face,
                         "Root face of the BFS labelling of the reference frame (must be < the face count).",
                         Range::at_least(0))
+          .number("wedge_turn_angle_deg", &FrameFieldOptions::wedge_turn_angle_deg,
+                  "Sectors narrower than this (degrees) between two constrained edges at a vertex get a cross "
+                  "that turns a quarter across them, so the two edges take different axes (a quad corner) "
+                  "instead of collapsing the sector in uv; needs features.refine. 0 disables.",
+                  Range::between(0.0, 90.0))
+          .boolean("round_sector_turns", &FrameFieldOptions::round_sector_turns,
+                   "mode smooth: a sector between constrained edges whose quarter turns are clearly off its "
+                   "3D angle (by > 10 deg more than max(1, round(angle / 90)), or zero) gets the rounded turn "
+                   "prescribed, and the field is solved again.")
           .number("curvature_diffusion_time", &FrameFieldOptions::curvature_diffusion_time,
                   "mode curvature: implicit diffusion time, relative to the total area.", Range::at_least(0.0))
           .number("curvature_gaussian_epsilon", &FrameFieldOptions::curvature_gaussian_epsilon,
@@ -119,6 +128,12 @@ void register_frame_field_stage(StageRegistry& registry) {
                    {"index_sum", r.index_sum},
                    {"fixed_faces", r.num_fixed_faces},
                    {"conflicting_faces", r.num_conflicting_faces},
+                   {"narrow_sectors", r.num_narrow_sectors},
+                   {"turned_sectors", r.num_turned_sectors},
+                   {"wedge_faces", r.num_wedge_faces},
+                   {"sectors", r.num_sectors},
+                   {"rounded_sectors", r.num_rounded_sectors},
+                   {"unrounded_sectors", r.num_unrounded_sectors},
                    {"jumps", r.num_jumps},
                    {"energy", r.energy},
                    {"max_alignment_error", r.max_alignment_error},

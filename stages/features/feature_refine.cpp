@@ -6,6 +6,8 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/halfedge.h"
+#include <cmath>
 
 namespace rsp::stages {
 namespace {
@@ -19,7 +21,8 @@ std::uint64_t key(int a, int b) {
 
 }  // namespace
 
-RefineResult refine_for_constraints(const core::Mesh& mesh, const std::vector<Pair>& constrained) {
+RefineResult refine_for_constraints(const core::Mesh& mesh, const std::vector<Pair>& constrained,
+                                    double wedge_split_angle_deg) {
   RefineResult out;
   auto is_constrained = [&](int a, int b) {
     return std::binary_search(constrained.begin(), constrained.end(), undirected(a, b));
@@ -99,6 +102,63 @@ RefineResult refine_for_constraints(const core::Mesh& mesh, const std::vector<Pa
     split_side(a, b, m);
     split_side(b, a, m);
     ++out.midpoint_splits;
+  }
+
+  // Pass 3: narrow sectors between constrained edges get >= 4 triangles at their vertex.
+  // 4 faces give steps of about (90 deg - alpha) / 3 < 30 deg; 8 were tried on M4 and converged worse.
+  const int min_wedge_faces = 4;
+  for (int round = 0; round < 2 && wedge_split_angle_deg > 0.0 && !constrained.empty(); ++round) {
+    core::MatX3i t(static_cast<int>(tris.size()), 3);
+    for (int f = 0; f < t.rows(); ++f)
+      for (int c = 0; c < 3; ++c) t(f, c) = tris[f][c];
+    const core::HalfedgeMesh topo(t, static_cast<int>(pos.size()));
+    auto corner_angle = [&](int h) {
+      const int f = h / 3, c = h % 3;
+      const core::Vec3 a = pos[tris[f][(c + 1) % 3]] - pos[tris[f][c]], b = pos[tris[f][(c + 2) % 3]] - pos[tris[f][c]];
+      return std::atan2(a.cross(b).norm(), a.dot(b));
+    };
+    auto edge_constrained = [&](int h) { return is_constrained(topo.from(h), topo.to(h)); };
+    const double max_angle = wedge_split_angle_deg * M_PI / 180.0;
+    std::vector<Pair> wedge_edges;
+    std::vector<int> sector;
+    for (int v = 0; v < topo.num_vertices(); ++v) {
+      if (v >= static_cast<int>(on_curve.size()) || !on_curve[v]) continue;
+      const int* ring = topo.vertex_corners_begin(v);
+      const int deg = static_cast<int>(topo.vertex_corners_end(v) - ring);
+      int start = -1;
+      for (int j = 0; j < deg && start < 0; ++j)
+        if (edge_constrained(ring[j])) start = j;
+      if (start < 0 || (topo.is_boundary_vertex(v) && start != 0)) continue;
+      sector.clear();
+      double alpha = 0.0;
+      for (int s = 0; s < deg; ++s) {
+        const int c = ring[(start + s) % deg];
+        sector.push_back(c);
+        alpha += corner_angle(c);
+        const int hin = core::HalfedgeMesh::prev(c);
+        if (!edge_constrained(hin) && !(topo.is_boundary_vertex(v) && s == deg - 1)) continue;
+        if (edge_constrained(hin) && alpha < max_angle && static_cast<int>(sector.size()) < min_wedge_faces)
+          for (int h : sector) {
+            const int a = topo.to(h), b = topo.opposite_vertex(h);  // edge opposite v
+            if (!is_constrained(a, b)) wedge_edges.push_back(undirected(a, b));
+          }
+        sector.clear();
+        alpha = 0.0;
+      }
+    }
+    std::sort(wedge_edges.begin(), wedge_edges.end());
+    wedge_edges.erase(std::unique(wedge_edges.begin(), wedge_edges.end()), wedge_edges.end());
+    std::sort(wedge_edges.begin(), wedge_edges.end(), [&](const Pair& p, const Pair& q) {
+      return lex_less(0.5 * (pos[p.first] + pos[p.second]), 0.5 * (pos[q.first] + pos[q.second]));
+    });
+    for (const Pair& e : wedge_edges) {
+      const int m = static_cast<int>(pos.size());
+      pos.push_back(0.5 * (pos[e.first] + pos[e.second]));
+      split_side(e.first, e.second, m);
+      split_side(e.second, e.first, m);
+      ++out.wedge_splits;
+    }
+    if (wedge_edges.empty()) break;
   }
 
   out.mesh.vertices.resize(static_cast<int>(pos.size()), 3);

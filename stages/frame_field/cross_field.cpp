@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/sparse_solver.h"
 #include "stages/frame_field/connection_laplacian.h"
+#include "stages/frame_field/wedge_turns.h"
 
 namespace rsp::stages {
 namespace {
@@ -24,7 +25,8 @@ double wrap_quarter(double a) {  // to [-pi/4, pi/4)
 
 std::vector<double> face_alignment_angles(const core::HalfedgeMesh& topo, const core::Geometry& geom,
                                           const std::vector<char>& edge_constrained,
-                                          int* num_conflicting_faces) {
+                                          int* num_conflicting_faces, double wedge_turn_angle_deg,
+                                          CrossFieldReport* wedge_report) {
   std::vector<double> target(topo.num_faces(), std::numeric_limits<double>::quiet_NaN());
   int conflicting = 0;
   if (!edge_constrained.empty()) {
@@ -39,6 +41,13 @@ std::vector<double> face_alignment_angles(const core::HalfedgeMesh& topo, const 
     }
   }
   if (num_conflicting_faces) *num_conflicting_faces = conflicting;
+  const WedgeTurnReport w = add_wedge_turn_targets(topo, geom, edge_constrained, wedge_turn_angle_deg, target);
+  if (wedge_report) {
+    wedge_report->num_wedge_faces = w.num_prescribed_faces;
+    wedge_report->num_narrow_sectors = w.num_narrow_sectors;
+    wedge_report->num_turned_sectors = w.num_turned_sectors;
+    wedge_report->first_untreated_wedge_vertex = w.first_untreated_vertex;
+  }
   return target;
 }
 
@@ -65,9 +74,10 @@ double cross_field_energy(const core::HalfedgeMesh& topo, const core::Geometry& 
 
 std::vector<double> smooth_cross_field(const core::HalfedgeMesh& topo, const core::Geometry& geom,
                                        const std::vector<char>& edge_constrained, const std::vector<double>& xi,
-                                       int steps, double smoothing_time) {
+                                       int steps, double smoothing_time, double wedge_turn_angle_deg) {
   const int nf = topo.num_faces();
-  const std::vector<double> target = face_alignment_angles(topo, geom, edge_constrained);
+  const std::vector<double> target =
+      face_alignment_angles(topo, geom, edge_constrained, nullptr, wedge_turn_angle_deg);
   std::vector<int> unknown(nf, -1);
   std::vector<Complex> known(nf, Complex(0.0, 0.0));
   int n = 0;
@@ -109,8 +119,14 @@ std::vector<double> smoothest_cross_field(const core::HalfedgeMesh& topo, const 
   if (!edge_constrained.empty() && static_cast<int>(edge_constrained.size()) != topo.num_edges())
     throw Error(ErrorCode::bad_input_data, "smoothest_cross_field: edge_constrained size mismatch");
   CrossFieldReport rep;
-  const std::vector<double> target =
-      face_alignment_angles(topo, geom, edge_constrained, &rep.num_conflicting_faces);
+  std::vector<double> target = face_alignment_angles(topo, geom, edge_constrained, &rep.num_conflicting_faces,
+                                                     options.wedge_turn_angle_deg, &rep);
+  if (!options.prescribed.empty()) {
+    if (static_cast<int>(options.prescribed.size()) != nf)
+      throw Error(ErrorCode::bad_input_data, "smoothest_cross_field: prescribed size mismatch");
+    for (int f = 0; f < nf; ++f)
+      if (std::isnan(target[f]) && !std::isnan(options.prescribed[f])) target[f] = options.prescribed[f];
+  }
   std::vector<int> unknown(nf, -1);
   std::vector<Complex> known(nf, Complex(0.0, 0.0));
   int n = 0;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -14,6 +15,7 @@
 #include "stages/frame_field/curvature_field.h"
 #include "stages/frame_field/reference_frame.h"
 #include "stages/frame_field/trivial_connection.h"
+#include "stages/frame_field/wedge_turns.h"
 
 namespace rsp::stages {
 
@@ -61,7 +63,33 @@ FrameField compute_frame_field(const FeatureMesh& fm, const FrameFieldOptions& o
       co.power_tolerance = options.power_tolerance;
       co.smoothing_steps = options.smoothing_steps;
       co.smoothing_time = options.smoothing_time;
+      co.wedge_turn_angle_deg = options.wedge_turn_angle_deg;
       xi = smoothest_cross_field(topo, geom, constrained, co, &crep);
+      if (options.round_sector_turns && !constrained.empty()) {
+        // Second solve with the sectors whose matched q is clearly off their rounded 3D angle.
+        const std::vector<FeatureSector> sectors = feature_sectors(topo, geom, constrained);
+        rep.num_sectors = static_cast<int>(sectors.size());
+        const FrameField probe = build_reference_frame(topo, geom, xi, constrained, options.seed_face);
+        co.prescribed.assign(topo.num_faces(), std::numeric_limits<double>::quiet_NaN());
+        std::vector<int> wanted(sectors.size(), -1);
+        for (size_t k = 0; k < sectors.size(); ++k) {
+          const FeatureSector& s = sectors[k];
+          const int q = sector_quarter_turns(topo, probe, s);
+          const int qt = std::max(1, static_cast<int>(std::lround(s.angle / (0.5 * M_PI))));
+          auto dev = [&](int n) { return std::abs(s.angle - n * 0.5 * M_PI); };
+          if (q == qt || (q >= 1 && dev(q) - dev(qt) <= 10.0 * M_PI / 180.0)) continue;
+          wanted[k] = qt;
+          if (prescribe_sector_turn(geom, s, qt, co.prescribed) > 0) ++rep.num_rounded_sectors;
+        }
+        if (rep.num_rounded_sectors > 0) {
+          xi = smoothest_cross_field(topo, geom, constrained, co, &crep);
+          const FrameField check = build_reference_frame(topo, geom, xi, constrained, options.seed_face);
+          for (size_t k = 0; k < sectors.size(); ++k)
+            if (wanted[k] >= 0 && sector_quarter_turns(topo, check, sectors[k]) != wanted[k]) ++rep.num_unrounded_sectors;
+        } else {
+          for (int w : wanted) rep.num_unrounded_sectors += w >= 0;
+        }
+      }
       break;
     }
     case FrameFieldMode::curvature: {
@@ -69,9 +97,9 @@ FrameField compute_frame_field(const FeatureMesh& fm, const FrameFieldOptions& o
       CurvatureFieldReport kr;
       xi = curvature_cross_field(topo, geom, curvatures, constrained, cfo, &kr);
       if (options.smoothing_steps > 0) xi = smooth_cross_field(topo, geom, constrained, xi, options.smoothing_steps,
-                                                               options.smoothing_time);
+                                                               options.smoothing_time, options.wedge_turn_angle_deg);
       int conflicting = 0;
-      face_alignment_angles(topo, geom, constrained, &conflicting);
+      face_alignment_angles(topo, geom, constrained, &conflicting, options.wedge_turn_angle_deg, &crep);
       crep.num_fixed_faces = kr.num_fixed_faces;
       crep.num_conflicting_faces = conflicting;
       crep.energy = cross_field_energy(topo, geom, xi);
@@ -126,6 +154,9 @@ FrameField compute_frame_field(const FeatureMesh& fm, const FrameFieldOptions& o
   rep.mode = frame_field_mode_name(options.mode);
   rep.num_fixed_faces = crep.num_fixed_faces;
   rep.num_conflicting_faces = crep.num_conflicting_faces;
+  rep.num_narrow_sectors = crep.num_narrow_sectors;
+  rep.num_turned_sectors = crep.num_turned_sectors;
+  rep.num_wedge_faces = crep.num_wedge_faces;
   rep.power_iterations = crep.power_iterations;
   rep.energy = crep.energy;
   rep.solver_backend = crep.solver_backend;
@@ -139,9 +170,20 @@ FrameField compute_frame_field(const FeatureMesh& fm, const FrameFieldOptions& o
   if (rep.num_conflicting_faces > 0)
     core::log_warn("frame_field: " + std::to_string(rep.num_conflicting_faces) +
                    " faces have two or more constrained edges (run features with refine = true)");
+  if (rep.num_turned_sectors < rep.num_narrow_sectors) {
+    std::ostringstream w;
+    w << "frame_field: " << rep.num_narrow_sectors - rep.num_turned_sectors << " of " << rep.num_narrow_sectors
+      << " sectors narrower than " << options.wedge_turn_angle_deg
+      << " deg between constrained edges have fewer than 3 faces and cannot turn (first at vertex "
+      << crep.first_untreated_wedge_vertex << "): they collapse in uv (run features with refine = true)";
+    core::log_warn(w.str());
+  }
   std::ostringstream os;
   os << "frame_field: " << rep.mode << ", " << rep.num_fixed_faces << " fixed faces, "
-     << rep.num_cones << " cones (" << rep.num_odd_cones << " odd), " << rep.num_jumps
+     << rep.num_cones << " cones (" << rep.num_odd_cones << " odd), " << rep.num_turned_sectors << " of "
+     << rep.num_narrow_sectors << " narrow sectors turned (" << rep.num_wedge_faces << " faces), "
+     << rep.num_rounded_sectors << " of " << rep.num_sectors << " sectors re-rounded (" << rep.num_unrounded_sectors
+     << " not), " << rep.num_jumps
      << " jump edges, index sum " << rep.index_sum << ", energy " << rep.energy << ", "
      << rep.power_iterations << " power its, " << rep.solver_backend;
   if (options.mode == FrameFieldMode::curvature)

@@ -30,6 +30,11 @@ struct FrameFieldOptions {
   int smoothing_steps = 0;           // heat-flow normalisation steps after the solve
   double smoothing_time = 1e-3;      // diffusion time per step, relative to the total area
   int seed_face = 0;                 // root of the BFS labelling
+  double wedge_turn_angle_deg = 45.0;  // narrow sectors between constrained edges turn a quarter
+                                     // (wedge_turns.h); <= 0 disables
+  bool round_sector_turns = true;    // smooth mode: a sector whose matched quarter turns q are clearly
+                                     // worse than max(1, round(alpha / 90 deg)) (deviation larger by
+                                     // > 10 deg, or q < 1) gets that q prescribed, then the field is re-solved
   // curvature mode (curvature_field.h)
   double curvature_diffusion_time = 1e-3;    // implicit diffusion time, relative to the total area
   double curvature_gaussian_epsilon = 1e-3;  // eps of the diffusion rate a = 1/(|K| + eps), area 1
@@ -44,6 +49,12 @@ struct FrameFieldReport {
   std::string mode;
   int num_fixed_faces = 0;
   int num_conflicting_faces = 0;     // faces with 2+ constrained edges (unrefined input)
+  int num_narrow_sectors = 0;        // sectors between constrained edges < wedge_turn_angle_deg
+  int num_turned_sectors = 0;        // of those, turned by a quarter (the rest collapse in uv)
+  int num_wedge_faces = 0;           // inner faces of narrow sectors with a prescribed cross
+  int num_sectors = 0;               // sectors between constrained edges
+  int num_rounded_sectors = 0;       // sectors re-solved with a prescribed q (round_sector_turns)
+  int num_unrounded_sectors = 0;     // sectors that needed it but have < 3 faces, or still differ
   int power_iterations = 0;
   double energy = 0.0;               // cross_field_energy of the field
   double max_alignment_error = 0.0;  // radians, over constrained edges (mod pi/2)

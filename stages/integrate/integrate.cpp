@@ -127,67 +127,6 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
     }
   }
 
-  // Sectors between consecutive constrained edges at a vertex whose target uv angle (sum of the
-  // corner angles between the mu's of each corner's two edges) disagrees with the alignment axes of
-  // its two edges: axes equal (in one chart) need an even number of quarter turns, different axes an
-  // odd one; zero quarter turns squeeze the sector. E.g. the fandisk wedge: two feature curves meet
-  // at a cone with a 61 deg target sector, both aligned to v. Reported (logged, listed), not rejected:
-  // the fix belongs to the frame field / rsp (a consistent corner labelling).
-  if (!aligned_edges.empty()) {
-    std::ostringstream detail;
-    for (int vtx = 0; vtx < nv; ++vtx) {
-      const int* begin = topo.vertex_corners_begin(vtx);
-      const int* end = topo.vertex_corners_end(vtx);
-      const int n = static_cast<int>(end - begin);
-      if (n == 0) continue;
-      auto out_axis = [&](int c) { return out.halfedge_axis[c]; };
-      auto in_axis = [&](int c) { return out.halfedge_axis[HalfedgeMesh::prev(c)]; };
-      int start = -1, count = 0;
-      for (int k = 0; k < n; ++k)
-        if (out_axis(begin[k]) >= 0) {
-          ++count;
-          if (start < 0) start = k;
-        }
-      if (count < 2 && !(count == 1 && topo.is_boundary_vertex(vtx))) continue;
-      if (start < 0) continue;
-      double sum = 0;
-      int first = begin[start], jumps = 0;
-      bool fresh = true;
-      for (int s = 0; s < n; ++s) {
-        const int c = begin[(start + s) % n];
-        if (fresh) first = c, jumps = 0;
-        fresh = false;
-        const Eigen::Vector2d a = mu[c], b = -mu[HalfedgeMesh::prev(c)];
-        sum += std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
-        if (in_axis(c) < 0) {
-          jumps += cut.halfedge_jump[HalfedgeMesh::prev(c)];  // chart change into the next corner's face
-          continue;
-        }
-        // The sector (first .. c) closes at the incoming constrained edge of corner c (the next
-        // corner's outgoing edge, so the next sector starts there). Its uv angle is q quarter turns,
-        // q = round(target / 90 deg); the two edges' axes (first carried into c's chart) must
-        // differ iff q is odd, and q = 0 squeezes the sector.
-        const int q = static_cast<int>(std::lround(sum / (0.5 * M_PI)));
-        const int axis_first = (out_axis(first) + jumps) % 2, axis_last = in_axis(c);
-        const bool zero = sum < 0.25 * M_PI, parity = (axis_first != axis_last) != (q % 2 != 0);
-        if (zero || parity) {
-          if (out.collapsed_sector_vertices.size() < 8)
-            detail << " vertex " << vtx << " (edges " << topo.edge(first) << ", " << topo.edge(HalfedgeMesh::prev(c))
-                   << ": target angle " << sum * 180.0 / M_PI << " deg, axes " << (axis_first ? 'v' : 'u')
-                   << (axis_last ? 'v' : 'u') << ");";
-          out.collapsed_sector_vertices.push_back(vtx);
-        }
-        sum = 0;
-        fresh = true;
-      }
-    }
-    if (!out.collapsed_sector_vertices.empty())
-      core::log_warn("integrate: " + std::to_string(out.collapsed_sector_vertices.size()) +
-                     " sector(s) between constrained edges whose alignment axes contradict their target angle "
-                     "(rounded to quarter turns) or squeeze them to zero width; expect flipped triangles there:" +
-                     detail.str());
-  }
-
   // Constraint elimination (QUANTIZE_EXTRACT 4.4, form B). Variable 2c + q = coordinate q of copy c;
   // 2 nc + 2a + q = translation t_a of arc a, with x_right = R_a x_left + t_a at every vertex of arc a
   // (R_a = R(-jump pi/2); equivalent to the edge-vector form A along a connected arc). The t_a are
@@ -445,6 +384,69 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
       out.translation_residual = std::max(out.translation_residual, d.cwiseAbs().maxCoeff() / ext);
     }
   }
+  // Sectors between consecutive constrained edges at a vertex whose uv angle (sum of the corner
+  // angles of the solved map) disagrees with the alignment axes of its two edges: axes equal (in one
+  // chart) need an even number of quarter turns, different axes an odd one; zero quarter turns
+  // squeeze the sector. E.g. a 19 deg wedge between two feature curves whose cross field turned with
+  // the edges (fixed by frame_field's wedge turns). Reported (logged, listed), not rejected. The mu's
+  // cannot be used for this test: their corner angles are the 3D ones up to the anisotropy (the
+  // frame's turn lives in the transitions between faces, not inside a face).
+  if (!aligned_edges.empty()) {
+    std::ostringstream detail;
+    for (int vtx = 0; vtx < nv; ++vtx) {
+      const int* begin = topo.vertex_corners_begin(vtx);
+      const int* end = topo.vertex_corners_end(vtx);
+      const int n = static_cast<int>(end - begin);
+      if (n == 0) continue;
+      auto out_axis = [&](int c) { return out.halfedge_axis[c]; };
+      auto in_axis = [&](int c) { return out.halfedge_axis[HalfedgeMesh::prev(c)]; };
+      int start = -1, count = 0;
+      for (int k = 0; k < n; ++k)
+        if (out_axis(begin[k]) >= 0) {
+          ++count;
+          if (start < 0) start = k;
+        }
+      if (count < 2 && !(count == 1 && topo.is_boundary_vertex(vtx))) continue;
+      if (start < 0) continue;
+      double sum = 0;
+      int first = begin[start], jumps = 0;
+      bool fresh = true;
+      for (int s = 0; s < n; ++s) {
+        const int c = begin[(start + s) % n];
+        if (fresh) first = c, jumps = 0;
+        fresh = false;
+        const Eigen::Vector2d a = out.corner_uv[HalfedgeMesh::next(c)] - out.corner_uv[c];
+        const Eigen::Vector2d b = out.corner_uv[HalfedgeMesh::prev(c)] - out.corner_uv[c];
+        sum += std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+        if (in_axis(c) < 0) {
+          jumps += cut.halfedge_jump[HalfedgeMesh::prev(c)];  // chart change into the next corner's face
+          continue;
+        }
+        // The sector (first .. c) closes at the incoming constrained edge of corner c (the next
+        // corner's outgoing edge, so the next sector starts there). Its uv angle is q quarter turns,
+        // q = round(target / 90 deg); the two edges' axes (first carried into c's chart) must
+        // differ iff q is odd, and q = 0 squeezes the sector.
+        const int q = static_cast<int>(std::lround(sum / (0.5 * M_PI)));
+        const int axis_first = (out_axis(first) + jumps) % 2, axis_last = in_axis(c);
+        const bool zero = sum < 0.25 * M_PI, parity = (axis_first != axis_last) != (q % 2 != 0);
+        if (zero || parity) {
+          if (out.collapsed_sector_vertices.size() < 8)
+            detail << " vertex " << vtx << " (edges " << topo.edge(first) << ", " << topo.edge(HalfedgeMesh::prev(c))
+                   << ": uv angle " << sum * 180.0 / M_PI << " deg, axes " << (axis_first ? 'v' : 'u')
+                   << (axis_last ? 'v' : 'u') << ");";
+          out.collapsed_sector_vertices.push_back(vtx);
+        }
+        sum = 0;
+        fresh = true;
+      }
+    }
+    if (!out.collapsed_sector_vertices.empty())
+      core::log_warn("integrate: " + std::to_string(out.collapsed_sector_vertices.size()) +
+                     " sector(s) between constrained edges whose uv angle contradicts their alignment axes "
+                     "(rounded to quarter turns) or is squeezed to zero width; flipped triangles there:" +
+                     detail.str());
+  }
+
   // Residuals, measured on the final uv.
   auto seam_copies = [&](int e, int& i0, int& j0, int& i1, int& j1) {
     const int h0 = topo.edge_h0(e), h1 = topo.edge_h1(e);

@@ -185,13 +185,14 @@ TEST(IntegratePipeline, SpotFullChainHasNoFlips) {
   }
 }
 
-// Flip census on fandisk (issue 4): the recorded bound, not yet zero. The 16-17 flips (census
-// 2026-12-14, default options, also with IntegrateEnergy::face_fit) form one cluster in the wedge
-// between two feature curves that meet at a cone: the wedge's target angle is 61 deg (one quarter
-// turn) but both curves are aligned to v, so the hard alignment squeezes it (without alignment: 0
-// flips). integrate reports that sector; the cluster lies within 3 rings of it (with the rsp solution of
-// 2026-12-14 23:15 a few further flips appeared elsewhere).
-TEST(IntegratePipeline, FandiskFlipsStayWithinTheRecordedBound) {
+// Flip census on fandisk (issue 4). Until 2026-12-14 there were 16-19 flips, a cluster in a 19 deg
+// wedge between two feature curves (vertex 319) that the smoothest cross field matched with zero
+// quarter turns (both curves on v: the sector collapsed in uv). frame_field now turns narrow sectors
+// a quarter (wedge_turns.h): the wedge is a quad corner and no sector is reported. One flip is left
+// (recorded bound, the goal is 0): a triangle at a -1/4 cone in a flat region (index -1/4, uv angle
+// sum 450 deg, one corner would need 256 deg), present before the wedge change too; the quantize
+// untangler removes it.
+TEST(IntegratePipeline, FandiskHasNoCollapsedSectorAndAtMostOneFlip) {
   const std::string path = std::string(RSP_SHARED_DATA_DIR) + "/fandisk.obj";
   if (!std::ifstream(path)) GTEST_SKIP() << "shared mesh missing: " << path;
   const DefaultChain chain(core::read_mesh(path));
@@ -203,44 +204,26 @@ TEST(IntegratePipeline, FandiskFlipsStayWithinTheRecordedBound) {
   const CutGraph& cut = chain.cut;
   ASSERT_TRUE(sol.converged);
   ASSERT_TRUE(check_cut_graph(topo, field, cut).ok());
-  for (IntegrateEnergy energy : {IntegrateEnergy::halfedge_cotan, IntegrateEnergy::face_fit}) {
-    IntegrateOptions opt;
-    opt.energy = energy;
-    const Parameterization p =
-        integrate_parameterization(topo, geom, field, fm.edge_constrained, cut, sol.u, sol.v, sol.theta, opt);
-    const ParamReport r = compute_param_report(topo, geom, field, p, sol.u, sol.v, sol.theta);
-    std::printf("  fandisk (%s): flips %d, degenerate %d, non-orth l2 %.2f deg, seam %.1e, align %.1e\n",
-                energy == IntegrateEnergy::face_fit ? "face_fit" : "halfedge_cotan", r.flipped_triangles,
-                r.degenerate_triangles, r.nonorthogonality_l2_deg, p.seam_residual, p.alignment_residual);
-    EXPECT_LE(r.flipped_triangles, 24);  // recorded bound (16-19 while rsp changes); the goal is 0
-    ASSERT_FALSE(p.collapsed_sector_vertices.empty());
-    std::vector<int> ring(topo.num_vertices(), -1);
-    std::vector<int> frontier = p.collapsed_sector_vertices;
-    for (int v : frontier) ring[v] = 0;
-    for (int d = 1; d <= 3; ++d) {
-      std::vector<int> next;
-      for (int v : frontier)
-        for (const int* c = topo.vertex_corners_begin(v); c != topo.vertex_corners_end(v); ++c)
-          for (int w : {topo.to(*c), topo.opposite_vertex(*c)})
-            if (ring[w] < 0) ring[w] = d, next.push_back(w);
-      frontier.swap(next);
-    }
-    const std::vector<int> orient = uv_orientations(p, topo.num_faces());
-    int near_count = 0;
-    for (int f = 0; f < topo.num_faces(); ++f) {
-      if (orient[f] >= 0) continue;
-      bool near = false;
-      for (int k = 0; k < 3; ++k) near |= ring[topo.from(3 * f + k)] >= 0;
-      near_count += near;
-    }
-    std::printf("    reported sectors %zu, flips within 3 rings of one %d of %d\n", p.collapsed_sector_vertices.size(),
-                near_count, r.flipped_triangles);
-    EXPECT_GE(near_count, 8);  // the wedge cluster
-    EXPECT_EQ(r.degenerate_triangles, 0);
-    EXPECT_LE(p.seam_residual, 1e-12);
-    EXPECT_LE(p.alignment_residual, 1e-12);
-    EXPECT_LT(r.nonorthogonality_l2_deg, 6.0);  // census: 4.16 deg
+  const Parameterization p = integrate_parameterization(topo, geom, field, fm.edge_constrained, cut, sol.u, sol.v,
+                                                        sol.theta);
+  const ParamReport r = compute_param_report(topo, geom, field, p, sol.u, sol.v, sol.theta);
+  std::printf("  fandisk: flips %d, degenerate %d, reported sectors %zu, non-orth l2 %.2f deg, seam %.1e, align %.1e\n",
+              r.flipped_triangles, r.degenerate_triangles, p.collapsed_sector_vertices.size(),
+              r.nonorthogonality_l2_deg, p.seam_residual, p.alignment_residual);
+  EXPECT_TRUE(p.collapsed_sector_vertices.empty());
+  EXPECT_LE(r.flipped_triangles, 1);  // recorded bound (measured 1); the goal is 0
+  // The remaining flip touches a cone (not a feature wedge).
+  const std::vector<int> orient = uv_orientations(p, topo.num_faces());
+  for (int f = 0; f < topo.num_faces(); ++f) {
+    if (orient[f] >= 0) continue;
+    bool at_cone = false;
+    for (int k = 0; k < 3; ++k) at_cone |= field.vertex_index[topo.from(3 * f + k)] != 0.0;
+    EXPECT_TRUE(at_cone) << "flipped face " << f << " does not touch a cone";
   }
+  EXPECT_EQ(r.degenerate_triangles, 0);
+  EXPECT_LE(p.seam_residual, 1e-12);
+  EXPECT_LE(p.alignment_residual, 1e-12);
+  EXPECT_LT(r.nonorthogonality_l2_deg, 5.0);  // measured 4.09 deg (4.45 before the wedge turn)
 }
 
 }  // namespace
