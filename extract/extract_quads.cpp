@@ -4,13 +4,16 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include "core/error.h"
 #include "core/log.h"
+#include "extract/exact_predicates.h"
 #include "extract/extraction_state.h"
+#include "extract/fold_repair.h"
 
 namespace rsp::extract {
 namespace {
@@ -34,8 +37,12 @@ std::string ids(const std::vector<int>& v) {
 }
 
 // Left-turn rule (2.10): from the target, continue with the local edge clockwise of the reverse one.
+// Output boundary loops can be long (one grid edge per boundary unit), so the only bound is the
+// number of local edges: each is consumed at most once, so every walk terminates.
 std::vector<Walk> walk_faces(ExtractionState& s) {
   std::vector<Walk> walks;
+  size_t total_edges = 0;
+  for (const auto& g : s.gv) total_edges += g.edges.size();
   for (int g0 = 0; g0 < static_cast<int>(s.gv.size()); ++g0)
     for (int k0 = 0; k0 < static_cast<int>(s.gv[g0].edges.size()); ++k0) {
       if (s.gv[g0].edges[k0].used) continue;
@@ -59,8 +66,8 @@ std::vector<Walk> walk_faces(ExtractionState& s) {
         g = ng;
         k = (nk + n - 1) % n;
         if (g == g0 && k == k0) break;
-        if (w.vertices.size() > 256) {
-          w.problem = "does not close after 256 edges";
+        if (w.vertices.size() > total_edges) {
+          w.problem = "does not close after " + std::to_string(total_edges) + " edges";
           break;
         }
       }
@@ -69,7 +76,18 @@ std::vector<Walk> walk_faces(ExtractionState& s) {
   return walks;
 }
 
+// Does the closed segment a-b hold an integer point (exact)?
+bool closed_segment_has_integer_point(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const double x0 = std::ceil(std::min(a.x(), b.x())), x1 = std::floor(std::max(a.x(), b.x()));
+  const double y0 = std::ceil(std::min(a.y(), b.y())), y1 = std::floor(std::max(a.y(), b.y()));
+  for (double x = x0; x <= x1; x += 1.0)
+    for (double y = y0; y <= y1; y += 1.0)
+      if (a == b ? (a.x() == x && a.y() == y) : orient2d(a, b, Eigen::Vector2d(x, y)) == 0) return true;
+  return false;
+}
+
 }  // namespace
+
 
 std::string ExtractReport::summary(bool with_rejected_faces) const {
   std::ostringstream os;
@@ -78,7 +96,11 @@ std::string ExtractReport::summary(bool with_rejected_faces) const {
      << ", snapped " << num_snapped << "\n";
   os << "extract: grid vertices face/edge/vertex " << grid_vertices_on_face << "/" << grid_vertices_on_edge << "/"
      << grid_vertices_on_vertex << ", local edges " << num_local_edges << ", trace steps " << num_trace_steps
-     << ", traces through folds " << num_traces_through_folds << "\n";
+     << ", traces through folds " << num_traces_through_folds;
+  if (num_fold_regions_repaired > 0)
+    os << ", fold regions re-triangulated " << num_fold_regions_repaired << " (" << num_fold_faces_replaced
+       << " faces)";
+  os << "\n";
   os << "extract: quads " << num_quads << " (uv area " << uv_area << "), walks " << num_walks << ", rejected faces "
      << num_faces_rejected << ", boundary loops in/out " << boundary_loops_input << "/" << num_output_boundary_loops
      << ", holes " << num_holes << ", chi in/out " << euler_input << "/" << euler_output << ", cones " << num_cones << ", cone valence mismatches "
@@ -89,7 +111,12 @@ std::string ExtractReport::summary(bool with_rejected_faces) const {
   return os.str();
 }
 
-ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const ExtractOptions& options) {
+namespace {
+
+// quiet: throw on failure without logging or writing partial output (a repair may follow).
+// owners: per output vertex (= grid vertex) the owning simplex (0 face, 1 edge, 2 vertex; id).
+ExtractResult extract_impl(const quantize::IntegerGridMap& igm, const ExtractOptions& options, bool quiet,
+                           std::vector<std::pair<int, int>>* owners) {
   ExtractResult result;
   ExtractReport& rep = result.report;
   ExtractionState s;
@@ -116,6 +143,7 @@ ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const Extra
 
   auto fail = [&](const std::vector<std::string>& errors, const std::vector<std::vector<int>>& partial_faces) {
     rep.errors = errors;
+    if (quiet) throw Error(ErrorCode::stage_failed, "extract: no valid quad mesh: " + errors.front());
     std::string where;
     if (!options.failure_output_prefix.empty()) {
       core::MatX3d P(static_cast<int>(s.gv.size()), 3);
@@ -136,11 +164,20 @@ ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const Extra
     throw Error(ErrorCode::stage_failed, msg + where);
   };
 
-  // Orientation census (6.5 step 1): degenerate uv triangles always fail; folds only in strict mode.
+  // Orientation census (6.5 step 1): folds fail only in strict mode. Degenerate (zero-area) uv
+  // triangles are handled when they are collinear with three distinct corners (their grid points
+  // belong to the line's edges and vertices); a triangle with two equal corners fails.
   std::vector<std::string> errors;
-  if (s.map.num_degenerate > 0)
-    errors.push_back(std::to_string(s.map.num_degenerate) + " uv triangles are degenerate (first: face " +
-                     std::to_string(s.map.first_degenerate) + ")");
+  for (int f = 0, reported = 0; f < igm.mesh.num_faces() && reported < 5; ++f) {
+    if (s.map.face_orientation[f] != 0) continue;
+    const auto &a = s.uv(3 * f), &b = s.uv(3 * f + 1), &c = s.uv(3 * f + 2);
+    if ((a == b || b == c || c == a) && closed_segment_has_integer_point(a == b ? c : a, a == b ? a : b)) {
+      ++reported;
+      errors.push_back("degenerate uv triangle " + std::to_string(f) +
+                       " has two equal corners (a zero-length uv edge) and touches a grid point; only collinear "
+                       "degenerate triangles with distinct corners may hold grid points");
+    }
+  }
   if (s.map.num_negative > 0 && !options.allow_folds)
     errors.push_back("fold: " + std::to_string(s.map.num_negative) +
                      " uv triangles are negatively oriented (first: face " + std::to_string(s.map.first_negative) +
@@ -170,7 +207,7 @@ ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const Extra
     ++rep.num_faces_rejected;
     const std::string line = "grid vertices " + ids(w.vertices) + ": " + why;
     if (rep.rejected_faces.size() < 50) rep.rejected_faces.push_back(line);
-    core::log_warn("extract: rejected face " + line);
+    if (!quiet) core::log_warn("extract: rejected face " + line);
   };
   for (const Walk& w : walks) {
     if (w.exterior && w.problem.empty()) {
@@ -265,10 +302,79 @@ ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const Extra
     }
   }
   if (!errors.empty()) fail(errors, accepted);
-  std::string text = rep.summary();
-  text.pop_back();
-  core::log_info(text);
+  if (owners) {
+    owners->clear();
+    for (const auto& g : s.gv)
+      owners->push_back({g.type == GridVertexType::on_face ? 0 : g.type == GridVertexType::on_edge ? 1 : 2, g.simplex});
+  }
+  if (!quiet) {
+    std::string text = rep.summary();
+    text.pop_back();
+    core::log_info(text);
+  }
   return result;
+}
+
+}  // namespace
+
+ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const ExtractOptions& options) {
+  if (!options.allow_folds || !options.repair_folds || igm.mesh.num_faces() == 0)
+    return extract_impl(igm, options, false, nullptr);
+  const core::HalfedgeMesh topo(igm.mesh.triangles, igm.mesh.num_vertices());
+  SanitizeOptions so;
+  so.transition_tolerance = options.transition_tolerance;
+  so.snap_tolerance = options.snap_tolerance;
+  const SanitizedMap map = sanitize_map(igm, topo, so);
+  if (map.num_negative == 0) return extract_impl(igm, options, false, nullptr);
+  std::string first;
+  try {
+    return extract_impl(igm, options, true, nullptr);
+  } catch (const Error& e) {
+    if (e.code() != ErrorCode::stage_failed) throw;
+    first = e.what();
+  }
+  // Fold-tolerant extraction failed (e.g. a fold covers grid points): merge the duplicated grid
+  // points by re-triangulating the fold regions (section 7 level 3), then extract again.
+  FoldRepair fr;
+  std::string why;
+  if (!repair_fold_regions(igm, topo, map, options.fold_repair_rings, fr, &why)) {
+    core::log_warn("extract: fold-tolerant extraction failed (" + first + "); fold repair not possible: " + why);
+    return extract_impl(igm, options, false, nullptr);  // the failure, with report and partial output
+  }
+  core::log_info("extract: fold-tolerant extraction failed (" + first + "); " + fr.summary);
+  std::vector<std::pair<int, int>> owners;
+  ExtractResult r = extract_impl(fr.igm, options, false, &owners);
+  r.report.num_fold_regions_repaired = static_cast<int>(fr.region_old_faces.size());
+  for (const auto& faces : fr.region_old_faces) r.report.num_fold_faces_replaced += static_cast<int>(faces.size());
+  // Grid points inside a re-triangulated region: back onto the region's original triangles.
+  const core::HalfedgeMesh topo2(fr.igm.mesh.triangles, fr.igm.mesh.num_vertices());
+  const auto& X = igm.mesh.vertices;
+  const auto& T = igm.mesh.triangles;
+  for (int g = 0; g < r.mesh.num_vertices(); ++g) {
+    int region = -1;
+    const auto [type, id] = owners[g];
+    if (type == 0 && id >= fr.first_new_face) region = fr.new_face_region[id];
+    if (type == 1) {
+      const int h0 = topo2.edge_h0(id), h1 = topo2.edge_h1(id);
+      const int f0 = core::HalfedgeMesh::face(h0), f1 = h1 >= 0 ? core::HalfedgeMesh::face(h1) : -1;
+      if (f0 >= fr.first_new_face && f1 >= fr.first_new_face) region = fr.new_face_region[f0];
+    }
+    if (r.mesh.vertex_source[g] >= 0) r.mesh.vertex_source[g] = fr.new_to_old_vertex[r.mesh.vertex_source[g]];
+    if (region < 0) continue;
+    const Eigen::Vector3d p = r.mesh.vertices.row(g).transpose();
+    Eigen::Vector3d best = p;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int f : fr.region_old_faces[region]) {
+      const Eigen::Vector3d c = closest_point_on_triangle(p, X.row(T(f, 0)).transpose(), X.row(T(f, 1)).transpose(),
+                                                          X.row(T(f, 2)).transpose());
+      if ((c - p).squaredNorm() < best_d) {
+        best_d = (c - p).squaredNorm();
+        best = c;
+      }
+    }
+    r.mesh.vertices.row(g) = best.transpose();
+  }
+  return r;
 }
 
 }  // namespace rsp::extract

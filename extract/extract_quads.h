@@ -8,6 +8,15 @@
 // to one side makes the exit edge unique when it passes through mesh vertices) -> symmetric
 // connections -> faces by the left-turn rule -> manifold assembly (every rejected face logged) ->
 // validation. Either a valid pure quad mesh is returned or Error(stage_failed) is thrown.
+//
+// Imperfect maps (section 7): degenerate (zero-area, collinear) uv triangles are handled exactly:
+// their grid points belong to the edges and vertices of the line they collapse to (one grid vertex
+// per point, aliased on every edge through it), traces cross them, and directions along them are
+// traced in the neighbouring positive triangles. Degenerate triangles with two equal corners are
+// supported only when they touch no grid point. Folds without grid points are traced through
+// (QEx's fold-over rule). When that fails (e.g. a fold covers grid points, which it duplicates),
+// the fold regions are re-triangulated in uv (extract/fold_repair.h), which merges the copies, and
+// the extraction is repeated on the repaired map.
 #pragma once
 #include <string>
 #include <vector>
@@ -25,11 +34,16 @@ struct ExtractOptions {
   double snap_tolerance = 1e-4;        // feature/boundary iso-coordinates within this of an integer snap
   int max_trace_steps = 100000;        // triangles crossed by one grid edge before giving up
   bool require_uv_area_match = true;   // fail unless #quads == sum of uv triangle areas (8.1)
+  bool repair_folds = true;            // with allow_folds: when the fold-tolerant extraction fails,
+                                       // re-triangulate the fold regions in uv (extract/fold_repair.h)
+                                       // so that grid points duplicated by a fold are merged, and retry
+  int fold_repair_rings = 4;           // growth rings tried per fold region
   std::string failure_output_prefix;   // if set and the stage fails: writes <prefix>_partial.obj
                                        // (the accepted quads over all grid vertices; rejected faces
                                        // and holes are listed in the report) and <prefix>_report.txt
 };
 
+// When num_fold_regions_repaired > 0, every field describes the extraction of the repaired map.
 struct ExtractReport {
   int num_faces_positive = 0, num_faces_negative = 0, num_faces_degenerate = 0;  // uv orientation census
   double max_transition_residual = 0.0;  // before sanitization (uv units)
@@ -40,6 +54,8 @@ struct ExtractReport {
   int num_local_edges = 0;               // traced directions (= 2 x grid edges)
   long long num_trace_steps = 0;         // triangles crossed in total
   int num_traces_through_folds = 0;      // traces that crossed a negative triangle
+  int num_fold_regions_repaired = 0;     // fold regions re-triangulated before extraction (0: none)
+  int num_fold_faces_replaced = 0;       // input faces inside those regions
   int num_walks = 0;                     // faces + output boundary loops found by the left-turn rule
   int num_faces_rejected = 0;
   std::vector<std::string> rejected_faces;  // one line per rejected face (grid vertex ids, reason)

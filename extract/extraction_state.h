@@ -41,12 +41,25 @@ struct GridVertex {
   std::vector<LocalEdge> edges;  // ccw
 };
 
+// A grid point found on mesh edge `edge` (uv in the chart of face(edge_h0(edge))). Either an edge
+// grid vertex `gv` (rot: quarter turns from that chart to the grid vertex's canonical chart), or
+// the grid vertex of mesh vertex `vertex` (the point is on the edge line of a degenerate uv
+// triangle through that vertex; rot: quarter turns from the edge chart to the chart of face(corner),
+// `corner` being the vertex's corner in that degenerate triangle).
+struct EdgeAlias {
+  int gv = -1, vertex = -1, corner = -1;
+  IVec2 uv;
+  int rot = 0;
+};
+
 struct ExtractionState {
   const quantize::IntegerGridMap* igm = nullptr;
   core::HalfedgeMesh topo;
   SanitizedMap map;
   std::vector<GridVertex> gv;
-  std::vector<std::vector<int>> face_gv, edge_gv;  // grid vertex ids owned by each face / edge
+  std::vector<std::vector<int>> face_gv;          // grid vertex ids owned by each face
+  std::vector<std::vector<EdgeAlias>> edge_gv;     // grid points on each edge (several edges share one
+                                                   // grid vertex through degenerate uv triangles)
   std::vector<int> vertex_gv;                      // grid vertex on each mesh vertex or -1
   ExtractReport* report = nullptr;
 
@@ -56,6 +69,12 @@ struct ExtractionState {
   }
   GridTransition across(int h) const { return transition_across(*igm, topo, h); }
 };
+
+// Finds the local edge of vertex grid vertex g that leaves through corner hc (any face at the
+// vertex) in direction r (chart of face(hc)), r lying in the closed sector of hc: a direction on a
+// sector edge may be owned by the neighbouring corner, and directions along degenerate sectors by
+// the nearest positive one. Returns -1 if there is none.
+int match_vertex_direction(const ExtractionState& s, int g, int hc, int r);
 
 // Grid vertices with ownership and their ccw local edges (2.6, 2.7). Appends problems to errors.
 void generate_grid_vertices(ExtractionState& s, bool allow_folds, std::vector<std::string>& errors);

@@ -20,13 +20,6 @@ struct Arrival {
   std::string message;
 };
 
-bool along(const Eigen::Vector2d& b, int k) {
-  const IVec2 d = unit_step(k);
-  const double cr = b.x() * static_cast<double>(d.v) - b.y() * static_cast<double>(d.u);
-  const double dt = b.x() * static_cast<double>(d.u) + b.y() * static_cast<double>(d.v);
-  return cr == 0.0 && dt > 0.0;
-}
-
 // q lies in the closed positive face f (chart of f); r = direction back to the start (chart of f).
 Arrival resolve(const ExtractionState& s, int f, const IVec2& q, int r) {
   Arrival out;
@@ -54,36 +47,40 @@ Arrival resolve(const ExtractionState& s, int f, const IVec2& q, int r) {
       qc = apply(inv, q);
       rc = mod4(r + inv.rotation);
     }
-    for (int g : s.edge_gv[e])
-      if (s.gv[g].uv == qc) {
-        out.gv = g;
-        for (int k = 0; k < static_cast<int>(s.gv[g].edges.size()); ++k)
-          if (s.gv[g].edges[k].canon_dir == rc) out.le = k;
-        if (out.le < 0) out.message = "edge grid vertex " + std::to_string(g) + " has no reverse direction";
+    for (const EdgeAlias& al : s.edge_gv[e]) {
+      if (al.uv != qc) continue;
+      if (al.gv >= 0) {
+        out.gv = al.gv;
+        const int rg = mod4(rc + al.rot);
+        for (int k = 0; k < static_cast<int>(s.gv[al.gv].edges.size()); ++k)
+          if (s.gv[al.gv].edges[k].canon_dir == rg) out.le = k;
+        if (out.le < 0) out.message = "edge grid vertex " + std::to_string(al.gv) + " has no reverse direction";
         return out;
       }
+      // The point is a mesh vertex on the line of a degenerate triangle through edge e.
+      out.gv = s.vertex_gv[al.vertex];
+      if (out.gv < 0) {
+        out.message = "no grid vertex on mesh vertex " + std::to_string(al.vertex);
+        return out;
+      }
+      out.le = match_vertex_direction(s, out.gv, al.corner, mod4(rc + al.rot));
+      if (out.le < 0) out.message = "vertex grid vertex " + std::to_string(out.gv) + " has no reverse direction";
+      return out;
+    }
     out.message = "no grid vertex on edge " + std::to_string(e);
     return out;
   }
   // Two zero edges: q is the corner shared by edges zero[0], zero[1].
   const int c = (zero[0] == 0 && zero[1] == 2) ? 0 : zero[1];
-  int hc = 3 * f + c;
+  const int hc = 3 * f + c;
   const int v = s.topo.from(hc);
   const int g = s.vertex_gv[v];
   if (g < 0) {
     out.message = "no grid vertex on mesh vertex " + std::to_string(v);
     return out;
   }
-  // Half-open sector rule: a direction along b (the ccw edge) belongs to the next ccw corner.
-  const Eigen::Vector2d b = s.uv(HalfedgeMesh::prev(hc)) - s.uv(hc);
-  if (along(b, r) && s.topo.twin(HalfedgeMesh::prev(hc)) >= 0) {
-    const GridTransition tf = s.across(HalfedgeMesh::prev(hc));
-    r = mod4(r + tf.rotation);
-    hc = s.topo.twin(HalfedgeMesh::prev(hc));
-  }
   out.gv = g;
-  for (int k = 0; k < static_cast<int>(s.gv[g].edges.size()); ++k)
-    if (s.gv[g].edges[k].corner == hc && s.gv[g].edges[k].dir == r) out.le = k;
+  out.le = match_vertex_direction(s, g, hc, r);
   if (out.le < 0) out.message = "vertex grid vertex " + std::to_string(g) + " has no reverse direction";
   return out;
 }
@@ -95,11 +92,9 @@ void trace_one(const ExtractionState& s, LocalEdge& le, int max_steps, long long
   for (int step = 0; step < max_steps; ++step) {
     ++steps;
     const int ori = s.map.face_orientation[f];
-    if (ori == 0) {
-      le.signal = TraceSignal::degenerate;
-      le.message = "entered degenerate uv triangle " + std::to_string(f);
-      return;
-    }
+    // Degenerate (collinear) triangles are crossed like any other: the exit is the other edge whose
+    // end points lie on opposite sides of the perturbed path; they never hold the end point (it is
+    // resolved in the positive triangle before the line).
     if (ori < 0) through_fold = true;
     const Eigen::Vector2d pd = p.to_double(), qd = q.to_double();
     Eigen::Vector2d A[3] = {s.uv(3 * f), s.uv(3 * f + 1), s.uv(3 * f + 2)};

@@ -21,6 +21,13 @@ const OptionTable<ExtractStageOptions>& extract_options_table() {
           .boolean("allow_folds", &ExtractOptions::allow_folds,
                    "Trace through negatively oriented uv triangles when no grid point lies in a fold (QEx); false: "
                    "any negative triangle fails the stage.")
+          .boolean("repair_folds", &ExtractOptions::repair_folds,
+                   "With allow_folds: when the fold-tolerant extraction fails (a fold covers a grid point), "
+                   "re-triangulate each fold region in uv (exact ear clipping, one chart, no cone or feature "
+                   "inside) so the grid points it duplicated merge, and extract again.")
+          .integer<int>("fold_repair_rings", &ExtractOptions::fold_repair_rings,
+                        "Rings a fold region may grow by while looking for a repairable disk.",
+                        Range::between(1, 64))
           .number("transition_tolerance", &ExtractOptions::transition_tolerance,
                   "Max mismatch of the uvs across an edge under its integer transition (uv units).",
                   Range::greater_than(0.0))
@@ -94,7 +101,7 @@ void register_extract_stage(StageRegistry& registry) {
   registry.add_codec(extract_artifact_codec());
   StageDef s;
   s.name = "extract";
-  s.version = 3;
+  s.version = 4;  // 4: fold repair, degenerate uv triangles, unbounded face walks
   s.options = &extract_options_table();
   s.inputs = {"features", "quantize"};
   s.output = kExtractArtifactType;

@@ -78,7 +78,7 @@ void register_features_stage(StageRegistry& registry) {
   registry.add_codec(feature_mesh_artifact_codec());
   StageDef s;
   s.name = "features";
-  s.version = 1;
+  s.version = 2;  // 2: narrow feature sectors refined to >= 4 faces
   s.options = &features_options_table();
   s.inputs = {"load"};
   s.output = kFeatureMeshArtifactType;

@@ -101,7 +101,7 @@ void register_frame_field_stage(StageRegistry& registry) {
   registry.add_codec(frame_field_artifact_codec());
   StageDef s;
   s.name = "frame_field";
-  s.version = 1;
+  s.version = 2;  // 2: narrow wedges turn a quarter, sector turns rounded
   s.options = &frame_field_options_table();
   s.inputs = {"features"};
   s.output = kFrameFieldArtifactType;

@@ -214,11 +214,13 @@ TEST(ExtractFold, StrictModeReportsTheFold) {
   }
 }
 
-TEST(ExtractFold, FoldOverGridPointFailsClearlyAndWritesPartialReport) {
+TEST(ExtractFold, FoldOverGridPointWithoutRepairFailsClearlyAndWritesPartialReport) {
   // Vertex (5, 5) at uv (1.25, 1.25) pushed to (0.8, 0.8): folded triangles cover grid point (1, 1).
+  // With the fold repair off, the fold-tolerant tracing alone cannot handle it.
   auto igm = make_planar_grid_igm(12, 3, 0.0);
   move_vertex_uv(igm, 5 * 13 + 5, -0.45, -0.45);
   ExtractOptions o;
+  o.repair_folds = false;
   o.failure_output_prefix = ::testing::TempDir() + "/fold_fail";
   try {
     extract_quad_mesh(igm, o);
