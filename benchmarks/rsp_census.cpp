@@ -7,6 +7,11 @@
 //   --markdown: one Markdown table row per mesh (rsp time in seconds)
 //   --diagnose: on failure, the worst rows with the feature sectors (angle/faces[fixed]) at their vertices
 //   --sectors: only print the smallest sectors between constrained edges (no solve)
+//   --no-pin-odd-cones, --cusp-angle DEG, --flip-obtuse DEG, --cusp-branch: RspOptions::pin_odd_cones =
+//     false, FeaturesOptions::cusp_angle_deg / flip_obtuse_angle_deg / cusp_drop_branch = true (diagnostics)
+//   --write-features DIR: writes DIR/<mesh>.features.obj (stages::write_feature_obj)
+//   A mesh with several connected components gives one row per component ("name#k"), each
+//   normalized on its own as the pipeline runs them. rsp times are CPU seconds of the solve.
 //     default meshes: every .obj / .off in the shared mesh folder and its mambo/ sub-folder
 //   --no-features: sharp-edge detection off (gauge-singular case on closed meshes, issue 8)
 //   --authors-only: the authors' step rule without the merit fallback (RspOptions::merit_fallback)
@@ -14,6 +19,7 @@
 // Run one mesh per process under `timeout` for a per-mesh time limit (scripts in the rsp note).
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -43,6 +49,11 @@ struct Flags {
   bool markdown = false;      // one Markdown table row per mesh
   bool sectors_only = false;  // print the smallest feature sectors and skip the solve
   bool diagnose = false;      // on failure: the worst rows and the feature corners near them
+  bool no_pin = false;        // RspOptions::pin_odd_cones = false (diagnostics)
+  double cusp_angle = -1;     // >= 0: FeaturesOptions::cusp_angle_deg
+  double flip_obtuse = -1;    // >= 0: FeaturesOptions::flip_obtuse_angle_deg
+  bool cusp_branch = false;   // FeaturesOptions::cusp_drop_branch = true
+  std::string write_features; // directory: write <mesh>.features.obj (stages::write_feature_obj)
 };
 
 // Sectors of a feature vertex: runs of consecutive faces around v between constrained edges, as
@@ -160,23 +171,79 @@ void diagnose(const core::HalfedgeMesh& topo, const core::Geometry& geom, const 
   }
 }
 
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+// Globalization used by a solve (RspSolution::merit_steps and the per-iteration log).
+std::string fallback_name(const stages::RspSolution& sol) {
+  if (sol.merit_steps == 0) return "none";
+  double max_extra = 0;
+  for (const auto& it : sol.log) max_extra = std::max(max_extra, it.extra_proximal);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "merit LS %d steps%s", sol.merit_steps, max_extra > 0 ? " + proximal increase" : "");
+  return buf;
+}
+
+// The connected components of a loaded mesh, each normalized on its own (as the pipeline runs them).
+std::vector<core::Mesh> split_components(const core::Mesh& mesh) {
+  const core::HalfedgeMesh topo(mesh.triangles, mesh.num_vertices());
+  const std::vector<int>& comp = topo.face_component();
+  int nc = 0;
+  for (int c : comp) nc = std::max(nc, c + 1);
+  if (nc <= 1) return {mesh};
+  std::vector<core::Mesh> out(nc);
+  for (int c = 0; c < nc; ++c) {
+    std::vector<int> vid(mesh.num_vertices(), -1);
+    std::vector<int> faces;
+    for (int f = 0; f < mesh.num_faces(); ++f)
+      if (comp[f] == c) faces.push_back(f);
+    int nv = 0;
+    for (int f : faces)
+      for (int k = 0; k < 3; ++k)
+        if (vid[mesh.triangles(f, k)] < 0) vid[mesh.triangles(f, k)] = nv++;
+    out[c].vertices.resize(nv, 3);
+    out[c].triangles.resize(static_cast<int>(faces.size()), 3);
+    for (int v = 0; v < mesh.num_vertices(); ++v)
+      if (vid[v] >= 0) out[c].vertices.row(vid[v]) = mesh.vertices.row(v);
+    for (int i = 0; i < static_cast<int>(faces.size()); ++i)
+      for (int k = 0; k < 3; ++k) out[c].triangles(i, k) = vid[mesh.triangles(faces[i], k)];
+    core::normalize_area(out[c]);
+  }
+  return out;
+}
+
+void census_mesh(const std::string& name, const core::Mesh& mesh, double t_load, const Flags& flags);
+
 void census(const std::string& path, const Flags& flags) {
   const std::string name = std::filesystem::path(path).filename().string();
-  double t_load = 0, t_feat = 0, t_field = 0, t_rsp = 0;
-  std::string stage = "load";
-  int faces = 0, kept = 0, dropped = 0, cones = 0;
   try {
     auto t0 = Clock::now();
     const stages::LoadResult loaded = stages::load_mesh(path);
-    t_load = since(t0);
-    faces = static_cast<int>(loaded.mesh.triangles.rows());
-    stage = "features";
+    const double t_load = since(t0);
+    const std::vector<core::Mesh> parts = split_components(loaded.mesh);
+    for (size_t k = 0; k < parts.size(); ++k)
+      census_mesh(parts.size() == 1 ? name : name + "#" + std::to_string(k), parts[k], t_load, flags);
+  } catch (const std::exception& ex) {
+    std::printf("%-22s FAILED in load: %s\n", name.c_str(), ex.what());
+  }
+}
+
+void census_mesh(const std::string& name, const core::Mesh& mesh, double t_load, const Flags& flags) {
+  double t_feat = 0, t_field = 0, t_rsp = 0, cpu_rsp = 0;
+  std::string stage = "features";
+  int faces = mesh.num_faces(), kept = 0, dropped = 0, cones = 0;
+  try {
+    auto t0 = Clock::now();
     stages::FeaturesOptions fo;
     if (flags.no_features) fo.sharp_angle_deg = 180.0;
+    if (flags.cusp_angle >= 0) fo.cusp_angle_deg = flags.cusp_angle;
+    if (flags.flip_obtuse >= 0) fo.flip_obtuse_angle_deg = flags.flip_obtuse;
+    if (flags.cusp_branch) fo.cusp_drop_branch = true;
     stages::FeaturesReport frep;
     t0 = Clock::now();
-    const stages::FeatureMesh fm = stages::detect_features(loaded.mesh, fo, &frep);
+    const stages::FeatureMesh fm = stages::detect_features(mesh, fo, &frep);
     t_feat = since(t0);
+    if (!flags.write_features.empty())
+      stages::write_feature_obj(flags.write_features + "/" + name + ".features.obj", fm);
     kept = frep.num_sharp_edges_kept;
     dropped = frep.num_sharp_edges_dropped;
     stage = "frame_field";
@@ -194,15 +261,18 @@ void census(const std::string& path, const Flags& flags) {
     stages::RspOptions ro;
     ro.verbose = flags.verbose;
     ro.merit_fallback = !flags.authors_only;
+    if (flags.no_pin) ro.pin_odd_cones = false;
     ro.throw_on_failure = !flags.diagnose;
     if (flags.max_iterations > 0) ro.max_iterations = flags.max_iterations;
     t0 = Clock::now();
+    const double c0 = cpu_seconds();
     const stages::RspSolution sol = stages::solve_rsp(topo, geom, field, fm.edge_constrained, ro);
     t_rsp = since(t0);
+    cpu_rsp = cpu_seconds() - c0;
     if (flags.markdown) {
-      std::printf("| %s | %d | %d / %d (%d cusp) | %d | %d | %.2e | %d | %.2f | %s |\n", name.c_str(), faces, kept,
-                  dropped, frep.num_cusp_edges_dropped, cones, sol.iterations, sol.max_residual, sol.merit_steps, t_rsp,
-                  sol.converged ? "converged" : "NOT CONVERGED");
+      std::printf("| %s | %d | %d / %d (%d cusp) | %d | %d | %d | %.2e | %s | %.2f | %s |\n", name.c_str(), faces, kept,
+                  dropped, frep.num_cusp_edges_dropped, frep.num_cap_flips, cones, sol.iterations, sol.max_residual,
+                  fallback_name(sol).c_str(), cpu_rsp, sol.converged ? "converged" : "NOT CONVERGED");
       if (!sol.converged && flags.diagnose) diagnose(topo, geom, fm, field, ro, sol);
       std::fflush(stdout);
       return;
@@ -214,7 +284,10 @@ void census(const std::string& path, const Flags& flags) {
     if (!sol.converged && flags.diagnose) diagnose(topo, geom, fm, field, ro, sol);
   } catch (const std::exception& ex) {
     if (stage == "rsp") t_rsp = 0;
-    std::printf("%-22s %6d %6s %5d/%-5d %5d FAILED in %s: %s (load %.2fs features %.2fs field %.2fs)\n", name.c_str(),
+    if (flags.markdown)
+      std::printf("| %s | %d | %d / %d | - | %d | - | - | - | - | FAILED in %s: %s |\n", name.c_str(), faces, kept, dropped,
+                  cones, stage.c_str(), ex.what());
+    else std::printf("%-22s %6d %6s %5d/%-5d %5d FAILED in %s: %s (load %.2fs features %.2fs field %.2fs)\n", name.c_str(),
                 faces, "-", kept, dropped, cones, stage.c_str(), ex.what(), t_load, t_feat, t_field);
   }
   std::fflush(stdout);
@@ -248,19 +321,26 @@ int main(int argc, char** argv) {
     else if (a == "--verbose") flags.verbose = true;
     else if (a == "--authors-only") flags.authors_only = true;
     else if (a == "--diagnose") flags.diagnose = true;
+    else if (a == "--no-pin-odd-cones") flags.no_pin = true;
+    else if (a == "--cusp-angle" && i + 1 < argc) flags.cusp_angle = std::stod(argv[++i]);
+    else if (a == "--flip-obtuse" && i + 1 < argc) flags.flip_obtuse = std::stod(argv[++i]);
+    else if (a == "--cusp-branch") flags.cusp_branch = true;
+    else if (a == "--write-features" && i + 1 < argc) flags.write_features = argv[++i];
     else if (a == "--sectors") flags.sectors_only = true;
     else if (a == "--markdown") flags.markdown = true;
     else if (a == "--max-iterations" && i + 1 < argc) flags.max_iterations = std::stoi(argv[++i]);
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: rsp_census [--no-features] [--authors-only] [--max-iterations N] [--no-header] [--verbose] "
-                  "[mesh ...]\n");
+      std::printf("usage: rsp_census [--no-features] [--authors-only] [--max-iterations N] [--no-header] [--verbose]\n"
+                  "                  [--markdown] [--diagnose] [--sectors] [--no-pin-odd-cones] [--cusp-angle DEG]\n"
+                  "                  [--flip-obtuse DEG] [--cusp-branch] [--write-features DIR] [mesh ...]\n"
+                  "  default meshes: every .obj/.off in the shared mesh folder and its mambo/ sub-folder\n");
       return 0;
     } else paths.push_back(a);
   }
   if (paths.empty()) paths = default_meshes();
   if (header && flags.markdown)
-    std::printf("| mesh | faces | sharp edges kept / dropped (cusp edges unflagged) | cones | Newton its | max|G| | merit "
-                "steps | rsp s | status |\n|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("| mesh | faces | sharp edges kept / dropped (cusp edges unflagged) | cap flips | cones | Newton its | "
+                "max|G| | fallback | rsp CPU s | status |\n|---|---|---|---|---|---|---|---|---|---|\n");
   else if (header)
     std::printf("%-22s %6s %6s %11s %5s %4s %9s %3s %4s %6s %6s %6s %7s  %s\n", "mesh", "faces", "F_ref", "kept/drop",
                 "cones", "its", "max|G|", "LU", "mrt", "t_load", "t_feat", "t_fld", "t_rsp", "status");

@@ -37,6 +37,7 @@ struct SparseSolver::Impl {
   std::unique_ptr<Ldlt> ldlt;
   bool analyzed = false;
   bool factorized = false;
+  bool empty = false;  // 0 x 0 system
 };
 
 SparseSolver::SparseSolver(SolverKind kind) : kind_(kind), impl_(std::make_unique<Impl>()) {
@@ -108,7 +109,9 @@ SparseSolver& SparseSolver::operator=(SparseSolver&&) noexcept = default;
 
 void SparseSolver::analyze(const SparseMatrix& a) {
   RSP_ASSERT(a.rows() == a.cols(), "sparse solver needs a square matrix, got " << a.rows() << "x" << a.cols());
-  if (impl_->spd)
+  impl_->empty = a.rows() == 0;  // every unknown fixed (e.g. all-feature parts): CHOLMOD crashes on 0 x 0
+  if (impl_->empty) {
+  } else if (impl_->spd)
     impl_->spd->analyzePattern(a);
   else if (impl_->ldlt)
     impl_->ldlt->analyzePattern(a);
@@ -120,8 +123,10 @@ void SparseSolver::analyze(const SparseMatrix& a) {
 
 void SparseSolver::factorize(const SparseMatrix& a) {
   RSP_ASSERT(impl_->analyzed, "factorize() before analyze()");
-  Eigen::ComputationInfo info;
-  if (impl_->spd) {
+  RSP_ASSERT((a.rows() == 0) == impl_->empty, "factorize(): size differs from the analyzed pattern");
+  Eigen::ComputationInfo info = Eigen::Success;
+  if (impl_->empty) {
+  } else if (impl_->spd) {
     impl_->spd->factorize(a);
     info = impl_->spd->info();
   } else if (impl_->ldlt) {
@@ -141,6 +146,7 @@ void SparseSolver::factorize(const SparseMatrix& a) {
 
 Eigen::VectorXd SparseSolver::solve(const Eigen::VectorXd& b) const {
   RSP_ASSERT(impl_->factorized, "solve() without a successful factorization");
+  if (impl_->empty) return Eigen::VectorXd::Zero(b.rows());
   if (impl_->spd) return impl_->spd->solve(b);
   if (impl_->ldlt) return impl_->ldlt->solve(b);
   return impl_->general->solve(b);

@@ -46,6 +46,18 @@ const OptionTable<FeaturesStageOptions>& features_options_table() {
                   "this (degrees), the sharp one of them is unflagged (aligning both is nearly infeasible); 0 "
                   "disables.",
                   Range::between(0.0, 89.0))
+          .boolean("cusp_drop_branch", &FeaturesOptions::cusp_drop_branch,
+                   "At a cusp, unflag the whole branch of the dropped edge up to its next junction or curve end "
+                   "(no dangling curve end; measured: S5 and S9 converge, S26 no longer does), else only the edge.")
+          .number("flip_obtuse_angle_deg", &FeaturesOptions::flip_obtuse_angle_deg,
+                  "Before detection, flip an interior edge opposite a corner wider than this (degrees) when it is "
+                  "not locally Delaunay and its two faces are nearly coplanar (cap triangles that stall the rsp "
+                  "solve); user and boundary edges are kept; >= 180 disables.",
+                  Range::between(90.0, 180.0))
+          .number("flip_max_dihedral_deg", &FeaturesOptions::flip_max_dihedral_deg,
+                  "Cap flips only where the two faces are within this angle (degrees) of coplanar, before and "
+                  "after the flip.",
+                  Range::between(0.0, 90.0))
           .integer_pairs("user_feature_edges", &FeaturesOptions::user_feature_edges,
                          "Extra constrained edges as vertex-id pairs of the loaded mesh, e.g. [[0, 1], [1, 2]].",
                          Range::at_least(0))
@@ -78,7 +90,7 @@ void register_features_stage(StageRegistry& registry) {
   registry.add_codec(feature_mesh_artifact_codec());
   StageDef s;
   s.name = "features";
-  s.version = 2;  // 2: narrow feature sectors refined to >= 4 faces
+  s.version = 3;  // 2: narrow feature sectors refined to >= 4 faces; 3: cap flips
   s.options = &features_options_table();
   s.inputs = {"load"};
   s.output = kFeatureMeshArtifactType;
@@ -114,6 +126,8 @@ void register_features_stage(StageRegistry& registry) {
                    {"curves", r.num_curves},
                    {"corners", r.num_feature_corners},
                    {"cusp_edges_dropped", r.num_cusp_edges_dropped},
+                   {"cap_flips", r.num_cap_flips},
+                   {"wedge_splits", r.num_wedge_splits},
                    {"dropped_curves", r.num_dropped_curves},
                    {"dropped_curve_edges", r.num_dropped_edges},
                    {"barycentre_splits", r.num_barycentre_splits},

@@ -2,7 +2,8 @@
 // is far below 90 degrees must be mapped to a 0-degree corner of the parameterization when both edges
 // stay aligned (the frame is fixed parallel to both). The rsp constraints are then nearly infeasible
 // there (measured on S26: sectors of 2.6 / 3.6 / 8.5 degrees, Newton stalls at max|G| 3e-3 on the rows
-// next to them). The fix removes the alignment of one of the two edges at the cusp, so the feature
+// next to them). The fix removes the alignment of one of the two edges at the cusp (drop_branch: of the
+// whole branch up to its next junction or curve end, so no curve is left dangling), so the feature
 // curve ends next to the other one instead of meeting it tangentially.
 #include "stages/features/feature_cusps.h"
 
@@ -13,7 +14,7 @@
 namespace rsp::stages {
 
 int drop_cusp_edges(const core::Mesh& mesh, std::vector<char>& constrained, const std::vector<char>& protect,
-                    double cusp_angle_deg) {
+                    double cusp_angle_deg, bool drop_branch) {
   if (!(cusp_angle_deg > 0.0)) return 0;
   const core::HalfedgeMesh topo(mesh.triangles, mesh.num_vertices());
   const int nv = topo.num_vertices();
@@ -26,6 +27,43 @@ int drop_cusp_edges(const core::Mesh& mesh, std::vector<char>& constrained, cons
   auto edge_length = [&](int e) {
     const int h = topo.edge_h0(e);
     return (pos(topo.to(h)) - pos(topo.from(h))).norm();
+  };
+  // Constrained edges at a vertex (all incident edges: the ring's outgoing edges, plus the incoming
+  // boundary edge of a boundary vertex).
+  auto incident = [&](int v) {
+    std::vector<int> out;
+    const std::vector<int> ring = topo.vertex_corners(v);
+    for (int c : ring) out.push_back(topo.edge(c));
+    if (topo.is_boundary_vertex(v) && !ring.empty()) out.push_back(topo.edge(core::HalfedgeMesh::prev(ring.back())));
+    return out;
+  };
+  auto other_end = [&](int e, int v) {
+    const int h = topo.edge_h0(e);
+    return topo.from(h) == v ? topo.to(h) : topo.from(h);
+  };
+  // The chain of a cusp edge e leaving v (drop_branch): e, then on through vertices with exactly two constrained
+  // edges (interior, unprotected), up to the next junction or curve end. Dropping only e would leave a
+  // dangling curve end at its far vertex (measured: the worst rsp rows of S5, S24, S25 and
+  // cheburashka sat at such ends); with drop_branch the whole chain is dropped, else e alone.
+  // Returns its edges and length.
+  auto chain = [&](int e, int v, double& length) {
+    std::vector<int> edges = {e};
+    length = edge_length(e);
+    int w = other_end(e, v), cur = e;
+    while (drop_branch && w != v && !topo.is_boundary_vertex(w)) {
+      int next = -1, count = 0;
+      for (int f : incident(w))
+        if (constrained[f]) {
+          ++count;
+          if (f != cur) next = f;
+        }
+      if (count != 2 || next < 0 || protect[next]) break;
+      edges.push_back(next);
+      length += edge_length(next);
+      cur = next;
+      w = other_end(next, w);
+    }
+    return edges;
   };
   const double limit = cusp_angle_deg * M_PI / 180.0;
   int dropped = 0;
@@ -51,17 +89,18 @@ int drop_cusp_edges(const core::Mesh& mesh, std::vector<char>& constrained, cons
         if (!constrained[e_end] && jj != n - 1) continue;
         const int e_begin = topo.edge(first);
         if (constrained[e_end] && e_end != e_begin && angle < limit) {
-          // Drop the unprotected edge; both unprotected: the shorter one (geometry, not ids).
-          int drop = -1;
-          if (!protect[e_begin] && !protect[e_end])
-            drop = edge_length(e_begin) <= edge_length(e_end) ? e_begin : e_end;
-          else if (!protect[e_begin])
-            drop = e_begin;
-          else if (!protect[e_end])
-            drop = e_end;
-          if (drop >= 0) {
-            constrained[drop] = 0;
-            ++dropped_now;
+          // Drop the unprotected chain; both unprotected: the shorter one (geometry, not ids).
+          std::vector<int> drop;
+          double lb = 0, le = 0;
+          const std::vector<int> cb = protect[e_begin] ? std::vector<int>{} : chain(e_begin, v, lb);
+          const std::vector<int> ce = protect[e_end] ? std::vector<int>{} : chain(e_end, v, le);
+          if (!cb.empty() && !ce.empty())
+            drop = (lb < le || (lb == le && edge_length(e_begin) <= edge_length(e_end))) ? cb : ce;
+          else
+            drop = cb.empty() ? ce : cb;
+          if (!drop.empty()) {
+            for (int d : drop) constrained[d] = 0;
+            dropped_now += static_cast<int>(drop.size());
             break;  // the ring changed: re-walk this vertex in the next pass
           }
         }

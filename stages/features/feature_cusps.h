@@ -8,10 +8,12 @@ namespace rsp::stages {
 
 // Unflags constrained edges at cusps: wherever two consecutive constrained edges around a vertex
 // bound a sector (run of faces) whose angle at the vertex is below cusp_angle_deg, one of the two is
-// unflagged: not a protected one (boundary, user), else the shorter. constrained: #E of
+// unflagged: not a protected one (boundary, user), else the shorter. drop_branch: the edge and the
+// curve beyond it up to the next junction or curve end are unflagged (vertices with exactly two
+// constrained edges are passed; protected edges stop it), the shorter branch of the two. constrained: #E of
 // core::HalfedgeMesh(mesh), modified in place; protect: #E. cusp_angle_deg <= 0 disables.
 // Returns the number of unflagged edges.
 int drop_cusp_edges(const core::Mesh& mesh, std::vector<char>& constrained, const std::vector<char>& protect,
-                    double cusp_angle_deg);
+                    double cusp_angle_deg, bool drop_branch = false);
 
 }  // namespace rsp::stages

@@ -10,6 +10,7 @@
 #include "core/halfedge.h"
 #include "core/log.h"
 #include "stages/features/feature_cusps.h"
+#include "stages/features/feature_flips.h"
 #include "stages/features/feature_refine.h"
 
 namespace rsp::stages {
@@ -110,7 +111,7 @@ void filter_sharp_networks(const core::Mesh& mesh, const core::HalfedgeMesh& top
 
 }  // namespace
 
-FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& options,
+FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& options,
                             FeaturesReport* report) {
   using core::Error;
   using core::ErrorCode;
@@ -129,9 +130,28 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
     throw Error(ErrorCode::bad_config, "features.cusp_angle_deg must be in [0, 90)");
   if (!(options.corner_turn_angle_deg >= 0.0))
     throw Error(ErrorCode::bad_config, "features.corner_turn_angle_deg must be >= 0");
+  if (!(options.flip_max_dihedral_deg >= 0.0))
+    throw Error(ErrorCode::bad_config, "features.flip_max_dihedral_deg must be >= 0");
   FeaturesReport rep;
-  rep.num_input_vertices = mesh.num_vertices();
-  rep.num_input_faces = mesh.num_faces();
+  rep.num_input_vertices = input.num_vertices();
+  rep.num_input_faces = input.num_faces();
+
+  // User edges (vertex pairs of the input) are read first: they are protected from the cap flips.
+  std::vector<std::array<int, 2>> user = options.user_feature_edges;
+  if (!options.feature_edges_file.empty()) {
+    const auto from_file = read_feature_edge_file(options.feature_edges_file);
+    user.insert(user.end(), from_file.begin(), from_file.end());
+  }
+  // Cap triangles are flipped away before anything else (feature_flips.h); vertices are kept.
+  core::Mesh flipped;
+  if (options.flip_obtuse_angle_deg < 180.0) {
+    std::vector<Pair> keep;
+    for (const auto& uv : user) keep.push_back(undirected(uv[0], uv[1]));
+    std::sort(keep.begin(), keep.end());
+    flipped = input;
+    rep.num_cap_flips = flip_cap_edges(flipped, keep, options.flip_obtuse_angle_deg, options.flip_max_dihedral_deg);
+  }
+  const core::Mesh& mesh = rep.num_cap_flips > 0 ? flipped : input;
 
   const core::HalfedgeMesh topo(mesh.triangles, mesh.num_vertices());
   const int ne = topo.num_edges();
@@ -164,11 +184,6 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
   }
   filter_sharp_networks(mesh, topo, dihedral, options, sharp, rep);
   for (int e = 0; e < ne; ++e) fm.edge_constrained[e] |= sharp[e];
-  std::vector<std::array<int, 2>> user = options.user_feature_edges;
-  if (!options.feature_edges_file.empty()) {
-    const auto from_file = read_feature_edge_file(options.feature_edges_file);
-    user.insert(user.end(), from_file.begin(), from_file.end());
-  }
   if (!user.empty()) {
     std::vector<std::pair<Pair, int>> sorted(ne);
     for (int e = 0; e < ne; ++e) sorted[e] = {edge_pairs[e], e};
@@ -192,7 +207,8 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
   {
     std::vector<char> protect(ne, 0);
     for (int e = 0; e < ne; ++e) protect[e] = fm.edge_constrained[e] && !sharp[e];  // boundary and user edges
-    rep.num_cusp_edges_dropped = drop_cusp_edges(mesh, fm.edge_constrained, protect, options.cusp_angle_deg);
+    rep.num_cusp_edges_dropped = drop_cusp_edges(mesh, fm.edge_constrained, protect, options.cusp_angle_deg,
+                                                 options.cusp_drop_branch);
     for (int e = 0; e < ne; ++e)
       if (sharp[e] && !fm.edge_constrained[e]) sharp[e] = 0;
   }
@@ -232,7 +248,8 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
     RefineResult refined = refine_for_constraints(mesh, constrained);
     rep.num_barycentre_splits = refined.barycentre_splits;
     rep.num_midpoint_splits = refined.midpoint_splits;
-    if (refined.barycentre_splits + refined.midpoint_splits > 0) {
+    rep.num_wedge_splits = refined.wedge_splits;
+    if (refined.barycentre_splits + refined.midpoint_splits + refined.wedge_splits > 0) {
       fm.mesh = std::move(refined.mesh);
       const core::HalfedgeMesh rtopo(fm.mesh.triangles, fm.mesh.num_vertices());
       fm.edge_constrained = flags_from_pairs(rtopo, constrained);
@@ -253,14 +270,14 @@ FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& optio
   rep.num_output_faces = fm.mesh.num_faces();
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ostringstream os;
-  os << "features: " << rep.num_sharp_edges << " sharp edges in " << rep.num_sharp_networks
+  os << "features: " << rep.num_cap_flips << " cap flips, " << rep.num_sharp_edges << " sharp edges in " << rep.num_sharp_networks
      << " networks: kept " << rep.num_networks_kept << " (" << rep.num_sharp_edges_kept << " edges), dropped "
      << rep.num_networks_dropped_short << " short + " << rep.num_networks_dropped_noisy << " noisy ("
      << rep.num_sharp_edges_dropped << " edges), " << rep.num_cusp_edges_dropped << " cusp edges unflagged; " << rep.num_sharp_edges_kept << " sharp + " << rep.num_boundary_edges << " boundary + "
      << rep.num_user_edges << " user edges, " << rep.num_curves << " curves ("
      << rep.num_dropped_curves << " dropped), " << rep.num_feature_corners << " corners, "
      << rep.num_barycentre_splits << " barycentre + " << rep.num_midpoint_splits
-     << " midpoint splits, " << rep.num_output_faces << " faces (" << rep.seconds << " s)";
+     << " midpoint + " << rep.num_wedge_splits << " wedge splits, " << rep.num_output_faces << " faces (" << rep.seconds << " s)";
   core::log_info(os.str());
   if (report) *report = rep;
   return fm;

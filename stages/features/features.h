@@ -34,12 +34,22 @@ struct FeaturesOptions {
   // beside the other one instead of meeting it tangentially (a near-0-degree sector makes the aligned
   // rsp constraints nearly infeasible). 0 disables.
   double cusp_angle_deg = 15.0;
+  // At a cusp, unflag the whole branch of the dropped edge up to its next junction or curve end, so
+  // no curve is left dangling (measured: S5 and S9 converge in 9 and 7 its, but 224 / 244 sharp edges
+  // are unflagged, and S26 no longer converges; hence off by default).
+  bool cusp_drop_branch = false;
+  // Cap flips before detection (feature_flips.h): an interior, non-user edge opposite a corner wider
+  // than flip_obtuse_angle_deg is flipped if it is not locally Delaunay and its faces are within
+  // flip_max_dihedral_deg of coplanar. >= 180 disables. Meshes without such caps are unchanged.
+  double flip_obtuse_angle_deg = 150.0;
+  double flip_max_dihedral_deg = 10.0;
   std::vector<std::array<int, 2>> user_feature_edges;  // extra constrained edges, vertex-id pairs
   std::string feature_edges_file;       // optional file of extra edges (see read_feature_edge_file)
   bool refine = true;                   // split triangles / edges so the constraints are compatible
 };
 
 struct FeaturesReport {
+  int num_cap_flips = 0;          // edges flipped before detection (flip_obtuse_angle_deg)
   int num_sharp_edges = 0;        // detected by the dihedral angle (input mesh)
   int num_boundary_edges = 0;     // input mesh
   int num_user_edges = 0;         // distinct user edges (input mesh)
@@ -54,6 +64,7 @@ struct FeaturesReport {
   int num_dropped_edges = 0;      // edges of those curves
   int num_barycentre_splits = 0;  // triangles with >= 2 constrained edges split at the barycentre
   int num_midpoint_splits = 0;    // free edges joining two constraint-curve vertices split
+  int num_wedge_splits = 0;       // edges split so narrow sectors have >= 4 faces (feature_refine.h)
   int num_constrained_edges = 0;  // output mesh
   int num_curves = 0;             // output mesh
   int num_feature_corners = 0;    // output mesh
@@ -63,7 +74,8 @@ struct FeaturesReport {
 };
 
 // mesh: #V by 3 / #F by 3, manifold, one component (throws Error(bad_input_data) otherwise, or
-// when a user edge is not an edge of the mesh). Original vertices keep their ids and positions.
+// when a user edge is not an edge of the mesh). Original vertices keep their ids and positions;
+// the triangles differ from the input's where cap edges were flipped (num_cap_flips).
 FeatureMesh detect_features(const core::Mesh& mesh, const FeaturesOptions& options = {},
                             FeaturesReport* report = nullptr);
 

@@ -45,7 +45,7 @@ struct RspOptions {
   // sign cut around each odd cone sits where the corner walk started (vertex / face numbering);
   // with v_i = 0 there the discrete problem no longer depends on it (vertex-order independence,
   // issue 8). v -> 0 at odd cones in the smooth limit anyway (|v| ~ 0.02-0.04 measured).
-  // Only cones with no fixed (feature-aligned) face in their ring are pinned.
+  // Cones on a constrained edge, and cones whose whole ring is fixed (feature-aligned), are not pinned.
   bool pin_odd_cones = true;
   // Newton-KKT (RSP_MATH 5.2-5.4).
   double residual_tolerance = 1e-9;  // converged when max|G| and max|A x - b| are below this ...
@@ -98,12 +98,16 @@ struct RspSolution {
   int num_linear_rows = 0;      // fixed theta, prescribed values, gauge
   int num_fixed_faces = 0;
   int num_pinned_odd_cones = 0; // v_i = 0 rows (RspOptions::pin_odd_cones)
+  int num_free_odd_cones = 0;   // odd cones off the constraints left free because their whole ring is fixed
   bool gauge_u = false;         // constant u was fixed by a gauge (then mean_A u = 0)
   std::string linear_solver;    // backend of core::SparseSolver
   int lu_fallbacks = 0;         // Newton iterations whose LDL^T solve needed the LU fallback
   int merit_steps = 0;          // Newton steps accepted by the merit line search fallback (RSP_MATH 5.4
                                 // "Alternative") after the authors' step rule stalled; 0 = authors' rule only
   double seconds = 0;
+  std::string globalization;    // "authors' step rule", or the merit line search fallback with the iteration
+                                // it took over, why (stalled / collapsed), its step count and the largest
+                                // proximal (curvature) increase; also logged at info level
   std::string failure;          // message of the failure when converged = false (throw_on_failure off)
 };
 

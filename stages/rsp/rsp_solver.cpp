@@ -1,5 +1,6 @@
 #include "stages/rsp/rsp_solver.h"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "core/sparse_solver.h"
 #include "stages/rsp/rsp_integrability.h"
 #include "stages/rsp/rsp_objective.h"
@@ -148,10 +150,16 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
       if (!field.vertex_odd_cone[i] || topo.is_boundary_vertex(i)) continue;
       // On a constrained edge the frame_field stage puts the odd cone's sign cut across a constrained
       // edge (no row sees it); elsewhere the cut follows the corner numbering, so pin v there.
-      bool on_constraint = false;
-      for (const int* c = topo.vertex_corners_begin(i); c != topo.vertex_corners_end(i); ++c)
+      bool on_constraint = false, ring_fixed = true;
+      for (const int* c = topo.vertex_corners_begin(i); c != topo.vertex_corners_end(i); ++c) {
         on_constraint |= !edge_constrained.empty() && edge_constrained[topo.edge(*c)] != 0;
-      pinned[i] = !on_constraint;
+        ring_fixed &= fixed[*c / 3] != 0;
+      }
+      // A cone whose whole ring is fixed (e.g. the barycentre of a triangle bounded by three feature
+      // edges: octahedron, faceted CAD parts) has linear rows around it only; v_i = 0 there
+      // over-determines them (octahedron: 24 rows on 20 free unknowns), so it stays free.
+      pinned[i] = !on_constraint && !ring_fixed;
+      if (ring_fixed && !on_constraint) ++sol.num_free_odd_cones;
     }
   for (int i = 0; i < nv; ++i)
       if (pinned[i]) {
@@ -217,6 +225,8 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   // Merit fallback state (RSP_MATH 5.4 "Alternative"): penalty nu of Phi + nu ||G||_1 (non-decreasing)
   // and the last curvature correction.
   bool merit_mode = false;
+  int switch_iteration = 0;
+  std::string switch_reason;
   int slow_steps = 0;
   double nu = 0.0, last_extra = 0.0;
   State trial;
@@ -253,6 +263,8 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
       slow_steps = !collapsed && t < options.stall_step ? slow_steps + 1 : 0;
       if (options.merit_fallback && (collapsed || slow_steps >= options.stall_iterations)) {
         merit_mode = true;
+        switch_iteration = it + 1;
+        switch_reason = collapsed ? "collapsed" : "stalled";
         if (options.verbose)
           std::fprintf(stderr, "rsp: authors' step rule %s at iteration %d: switching to the merit line search\n",
                        collapsed ? "collapsed" : "stalled", it + 1);
@@ -371,6 +383,27 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   sol.v.assign(x.data() + nv, x.data() + 2 * nv);
   sol.theta.assign(x.data() + 2 * nv, x.data() + n);
   sol.seconds = elapsed();
+  {  // Which globalization was used (issue 8): always in the stage log and in RspSolution::globalization.
+    std::ostringstream g;
+    g.precision(2);
+    if (sol.merit_steps == 0) {
+      g << "authors' step rule";
+    } else {
+      double max_extra = 0;
+      for (const RspIteration& l : sol.log) max_extra = std::max(max_extra, l.extra_proximal);
+      g << "merit line search fallback (authors' rule " << switch_reason << " at iteration " << switch_iteration
+        << "; " << sol.merit_steps << " merit steps";
+      if (max_extra > 0) g << ", proximal increase up to " << std::scientific << max_extra;
+      g << ")";
+    }
+    sol.globalization = g.str();
+    std::ostringstream os;
+    os.precision(3);
+    os << "rsp: " << (sol.converged ? "converged" : "NOT converged") << " in " << it << " Newton iterations, max|G| "
+       << std::scientific << sol.max_residual << ", globalization: " << sol.globalization;
+    if (sol.num_free_odd_cones > 0) os << ", " << sol.num_free_odd_cones << " odd cones with a fixed ring left unpinned";
+    core::log_info(os.str());
+  }
   if (options.verbose)
     std::fprintf(stderr, "rsp: %s in %d iterations, max|G| %.2e, %.3fs\n", sol.converged ? "converged" : "NOT converged",
                  it, sol.max_residual, sol.seconds);

@@ -136,12 +136,12 @@ TEST_F(CliTest, MultipleComponentsAcceptedWhenAllowed) {
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("2 component(s)"), std::string::npos) << r.err;
   // Each component runs the chain on its own. The two octahedra have only sharp edges, so every
-  // face is feature-aligned and the rsp solve is over-constrained (a known limit, README Status):
-  // the run fails in rsp (exit 1) and the message names the component.
+  // face is feature-aligned (all odd cones free, stages/rsp); quantize then has no free variable
+  // left in some solves (a 0 x 0 system, which used to crash CHOLMOD). Both parts are remeshed.
   CliRun full = rsp("--input " + quote(c.path) + " --output o.obj --no-cache --set stages.load.allow_multiple_components=true");
-  EXPECT_EQ(full.status, 1) << full.err;
-  EXPECT_NE(full.err.find("error: stage rsp failed: component 0 of 2 (8 faces): rsp: over-constrained"),
-            std::string::npos) << full.err;
+  EXPECT_EQ(full.status, 0) << full.err;
+  EXPECT_NE(full.err.find("components 2: 2 remeshed, 0 kept as triangles"), std::string::npos) << full.err;
+  EXPECT_NE(full.err.find("(pure quad)"), std::string::npos) << full.err;
 }
 
 TEST_F(CliTest, BadConfigExit78NamesThePath) {

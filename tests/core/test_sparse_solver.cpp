@@ -146,3 +146,18 @@ TEST(SparseSolver, OrderingChoiceKeepsTheSolutionAndReportsFactorStats) {
   }
   EXPECT_FALSE(blas_backend().empty());
 }
+
+TEST(SparseSolver, EmptySystemSolvesToAnEmptyVector) {
+  // All unknowns fixed (quantize on an all-feature octahedron): 0 x 0 systems must not crash.
+  for (SolverKind kind : {SolverKind::spd, SolverKind::symmetric_indefinite, SolverKind::general}) {
+    SparseSolver solver(kind);
+    SparseMatrix a(0, 0);
+    solver.compute(a);
+    EXPECT_EQ(solver.solve(Eigen::VectorXd(0)).size(), 0);
+    // The same solver still works on a non-empty system afterwards.
+    SparseMatrix b = laplacian_1d(5, 1.0);
+    solver.compute(b);
+    const Eigen::VectorXd x_true = Eigen::VectorXd::LinSpaced(5, 0.0, 1.0);
+    EXPECT_LT((solver.solve(Eigen::VectorXd(b * x_true)) - x_true).norm(), 1e-12);
+  }
+}

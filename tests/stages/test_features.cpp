@@ -3,6 +3,8 @@
 
 #include "tests/support/shared_data.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -253,6 +255,81 @@ TEST(Features, FandiskSharpEdgesAreStable) {
   EXPECT_EQ(again.mesh.triangles, fm.mesh.triangles);
   EXPECT_EQ(again.edge_constrained, fm.edge_constrained);
   expect_refined(m, fm);
+}
+
+// Issue 8 (cow.obj: corners up to 173 deg, the rsp solve stalled): a cap triangle (A, B, P) with a
+// 168.6 deg corner at P next to (A, Q, B) with 53 deg at Q. Edge AB is not locally Delaunay
+// (168.6 + 53 > 180) and the two faces are coplanar, so it is flipped to PQ; nothing else changes.
+core::Mesh cap_mesh(double q_height) {
+  core::Mesh m;
+  m.vertices.resize(6, 3);
+  m.vertices << 0, 0, 0,  1, 0, 0,  0.5, 0.05, 0,  0.5, -1, q_height,  1, 1, 0,  0, 1, 0;  // A B P Q C D
+  m.triangles.resize(5, 3);
+  m.triangles << 0, 3, 1,  0, 1, 2,  0, 2, 5,  2, 1, 4,  2, 4, 5;
+  return m;
+}
+
+bool has_edge(const core::Mesh& m, int a, int b) {
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int x = m.triangles(f, c), y = m.triangles(f, (c + 1) % 3);
+      if ((x == a && y == b) || (x == b && y == a)) return true;
+    }
+  return false;
+}
+
+double max_corner_deg(const core::Mesh& m) {
+  double worst = 0;
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const core::Vec3 p = m.vertices.row(m.triangles(f, c)).transpose();
+      const core::Vec3 a = m.vertices.row(m.triangles(f, (c + 1) % 3)).transpose() - p;
+      const core::Vec3 b = m.vertices.row(m.triangles(f, (c + 2) % 3)).transpose() - p;
+      worst = std::max(worst, std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / M_PI);
+    }
+  return worst;
+}
+
+TEST(Features, CapTriangleIsFlippedBeforeDetection) {
+  const core::Mesh input = cap_mesh(0.0);
+  EXPECT_GT(max_corner_deg(input), 168.0);
+  FeaturesOptions o;
+  o.refine = false;  // look at the flipped triangulation itself
+  FeaturesReport rep;
+  const FeatureMesh fm = detect_features(input, o, &rep);
+  EXPECT_EQ(rep.num_cap_flips, 1);
+  EXPECT_EQ(fm.mesh.num_faces(), 5);
+  EXPECT_EQ(fm.mesh.vertices, input.vertices);      // vertices and positions kept
+  EXPECT_FALSE(has_edge(fm.mesh, 0, 1));
+  EXPECT_TRUE(has_edge(fm.mesh, 2, 3));
+  EXPECT_LT(max_corner_deg(fm.mesh), 90.0);          // measured 84 deg
+  EXPECT_NO_THROW(core::HalfedgeMesh(fm.mesh.triangles, fm.mesh.num_vertices()));  // consistent orientation
+  int boundary = 0;
+  const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
+  for (int e = 0; e < topo.num_edges(); ++e) boundary += topo.is_boundary_edge(e);
+  EXPECT_EQ(boundary, 5);
+}
+
+TEST(Features, CapFlipIsSkippedWhenDisabledProtectedOrFolded) {
+  FeaturesOptions o;
+  o.refine = false;
+  FeaturesReport rep;
+  o.flip_obtuse_angle_deg = 180.0;  // disabled
+  FeatureMesh fm = detect_features(cap_mesh(0.0), o, &rep);
+  EXPECT_EQ(rep.num_cap_flips, 0);
+  EXPECT_EQ(fm.mesh.triangles, cap_mesh(0.0).triangles);
+  o = FeaturesOptions{};
+  o.refine = false;
+  o.user_feature_edges = {{0, 1}};  // a user edge is never flipped
+  fm = detect_features(cap_mesh(0.0), o, &rep);
+  EXPECT_EQ(rep.num_cap_flips, 0);
+  EXPECT_TRUE(has_edge(fm.mesh, 0, 1));
+  EXPECT_EQ(rep.num_user_edges, 1);
+  o = FeaturesOptions{};
+  o.refine = false;
+  fm = detect_features(cap_mesh(0.5), o, &rep);  // Q lifted: the faces at AB meet at 26.6 deg > 10
+  EXPECT_EQ(rep.num_cap_flips, 0);
+  EXPECT_TRUE(has_edge(fm.mesh, 0, 1));
 }
 
 }  // namespace

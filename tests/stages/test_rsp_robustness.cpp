@@ -18,6 +18,7 @@
 
 #include "core/geometry.h"
 #include "core/halfedge.h"
+#include "core/mesh.h"
 #include "stages/features/features.h"
 #include "stages/frame_field/frame_field_stage.h"
 #include "stages/load/load_stage.h"
@@ -95,6 +96,65 @@ TEST(RspRobustness, SliverTriangulationWithNegativeCotansConverges) {
   EXPECT_TRUE(r.sol.converged);
   EXPECT_LT(r.sol.max_residual, 1e-9);
   EXPECT_LE(r.sol.iterations, 20);
+}
+
+core::Mesh mesh_from(const std::vector<std::array<double, 3>>& v, const std::vector<std::array<int, 3>>& t) {
+  core::Mesh m;
+  m.vertices.resize(static_cast<int>(v.size()), 3);
+  for (int i = 0; i < static_cast<int>(v.size()); ++i) m.vertices.row(i) << v[i][0], v[i][1], v[i][2];
+  m.triangles.resize(static_cast<int>(t.size()), 3);
+  for (int f = 0; f < static_cast<int>(t.size()); ++f) m.triangles.row(f) << t[f][0], t[f][1], t[f][2];
+  core::normalize_area(m);
+  return m;
+}
+
+double max_abs_value(const RspSolution& s) {
+  double m = 0;
+  for (double x : s.u) m = std::max(m, std::abs(x));
+  for (double x : s.v) m = std::max(m, std::abs(x));
+  for (double x : s.theta) m = std::max(m, std::abs(x));
+  return m;
+}
+
+TEST(RspRobustness, AllFeatureOctahedronSolves) {
+  // Issue 8: every edge of an octahedron is sharp (dihedral 109.5 deg), so every face is refined at its
+  // barycentre (8 -> 24 faces) and every face is feature-aligned (theta fixed). The 8 barycentres are
+  // odd cones (index +1/4) whose whole ring is fixed: pinning v there gave 24 integrability rows on 20
+  // free unknowns ("over-constrained: 24 integrability rows + 32 linear rows > 52 unknowns"); they stay
+  // free now and the (linear in u, v) rows are solved exactly.
+  const core::Mesh mesh = mesh_from({{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}},
+                                    {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}});
+  const PipelineRun r = run_default(mesh);
+  EXPECT_EQ(r.topo.num_faces(), 24);
+  EXPECT_EQ(r.sol.num_fixed_faces, 24);
+  EXPECT_EQ(r.sol.num_residual_rows, 24);      // the 24 spokes from barycentres to corners
+  EXPECT_EQ(r.sol.num_pinned_odd_cones, 0);
+  EXPECT_EQ(r.sol.num_free_odd_cones, 8);
+  ASSERT_TRUE(r.sol.converged) << r.sol.failure;
+  EXPECT_LT(r.sol.max_residual, 1e-9);
+  EXPECT_LE(r.sol.iterations, 5);              // measured 3
+  EXPECT_EQ(r.sol.merit_steps, 0);
+  for (double t : r.sol.theta) EXPECT_EQ(t, 0.0);  // all faces aligned
+  // Symmetric problem, symmetric answer: u equal at the 6 corners and at the 8 barycentres.
+  for (int i = 1; i < 6; ++i) EXPECT_NEAR(r.sol.u[i], r.sol.u[0], 1e-9);
+  for (int i = 7; i < 14; ++i) EXPECT_NEAR(r.sol.u[i], r.sol.u[6], 1e-9);
+  EXPECT_GT(std::abs(r.sol.u[6] - r.sol.u[0]), 1e-3);  // not the trivial solution: the cones scale
+}
+
+TEST(RspRobustness, AllFeatureCubeGivesTheTrivialSolution) {
+  // Issue 8: a cube whose 12 edges are features. The feature-aligned reference frame is already
+  // integrable (each face is a flat square aligned with its edges), so x = 0 is the solution: 0
+  // Newton iterations, u = v = theta = 0.
+  const core::Mesh mesh = mesh_from({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}},
+                                    {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                                     {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}});
+  const PipelineRun r = run_default(mesh);
+  EXPECT_EQ(r.topo.num_faces(), 48);  // 12 barycentre splits + 6 diagonal midpoint splits
+  EXPECT_EQ(static_cast<int>(r.field.cones.size()), 8);  // +1/4 at the corners
+  ASSERT_TRUE(r.sol.converged) << r.sol.failure;
+  EXPECT_EQ(r.sol.iterations, 0);
+  EXPECT_LT(r.sol.max_residual, 1e-12);
+  EXPECT_LT(max_abs_value(r.sol), 1e-12);
 }
 
 std::string mambo_path(const std::string& name) { return std::string(RSP_SHARED_DATA_DIR) + "/mambo/" + name; }
