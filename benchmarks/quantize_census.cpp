@@ -5,10 +5,14 @@
 //     (paths; default: spot, fandisk, every shared mambo model and mambo_S1_evocube)
 //   --load/--save DIR: rsp solution cache DIR/<mesh>.rsp (the format of rsp_param_census);
 //   --max-steps N: at most N sqrt(2) scale growth steps (default: the option's default);
+//   --diagnose: per mesh only the feature-sector feasibility, the uv angle sums before / after the
+//   pre-rounding untangler and its summary (no rounding);
+//   --no-guard: untangle without the angle-sum guard (quantize.untangle_angle_guard = false);
 //   --run-all: also run rsp on the meshes where it is known not to converge yet (otherwise their
 //   rows say "rsp failed" without running it). A stage that throws is reported in its row.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -20,11 +24,14 @@
 #include <vector>
 
 #include "benchmarks/census_meshes.h"
+#include "core/exact_predicates.h"
 #include "core/geometry.h"
 #include "core/halfedge.h"
 #include "core/log.h"
 #include "core/mesh.h"
 #include "core/mesh_io.h"
+#include "quantize/angle_sums.h"
+#include "quantize/feature_sectors.h"
 #include "quantize/from_integrate.h"
 #include "quantize/quantize.h"
 #include "stages/cut/cut_graph.h"
@@ -42,6 +49,8 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 std::string g_save, g_load;
 bool g_run_all = false;
+bool g_diagnose = false;
+bool g_guard = true;  // --no-guard: untangler without the angle-sum guard  // --diagnose: only the pre-rounding checks and the untangler, no rounding
 int g_max_steps = -1;  // QuantizeOptions::max_scale_steps when >= 0
 std::vector<double> g_targets = {1000, 4000, 16000};
 // rsp does not converge on these yet (issue 8, another helper): skipped unless --run-all.
@@ -72,7 +81,7 @@ std::string one_line(std::string s, size_t max_len = 160) {
 void census(const std::string& path) {
   const std::string name = std::filesystem::path(path).filename().string();
   if (!g_run_all && kKnownRspFailures.count(name)) {
-    std::printf("| %s | | | all | rsp failed (known, not run) | | | | | | | |\n", name.c_str());
+    std::printf("| %s | | | all | rsp failed (known, not run) | | | | | | | | |\n", name.c_str());
     std::fflush(stdout);
     return;
   }
@@ -95,7 +104,7 @@ void census(const std::string& path) {
     } else {
       sol = stages::solve_rsp(topo, geom, field, fm.edge_constrained, stages::RspOptions{});
       if (!sol.converged) {
-        std::printf("| %s | %d | | all | rsp failed (%d its) | | | | | | | |\n", name.c_str(), topo.num_faces(),
+        std::printf("| %s | %d | | all | rsp failed (%d its) | | | | | | | | |\n", name.c_str(), topo.num_faces(),
                     sol.iterations);
         std::fflush(stdout);
         return;
@@ -113,28 +122,66 @@ void census(const std::string& path) {
     const stages::Parameterization p = stages::integrate_parameterization(topo, geom, field, fm.edge_constrained, cut,
                                                                           sol.u, sol.v, sol.theta, {});
     const quantize::SeamlessMap map = quantize::seamless_map_from_integrate(fm.mesh, p, fm.edge_constrained, field);
+    if (g_diagnose) {
+      const quantize::FeatureSectorReport fs = quantize::analyze_feature_sectors(map);
+      const quantize::AngleSumCensus a0 = quantize::angle_sum_census(topo, map.corner_uv, map.vertex_index_quarters);
+      quantize::SeamlessMap un = map;
+      const std::clock_t c0 = std::clock();
+      const quantize::UntangleReport ur = quantize::untangle_seamless_map(un, g_guard);
+      const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+      const quantize::AngleSumCensus a1 = quantize::angle_sum_census(topo, un.corner_uv, un.vertex_index_quarters);
+      std::printf("| %s | %d | folds %d -> %d | bad angle sums %zu (%d away from folds) -> %zu | infeasible feature "
+                  "vertices %zu, collapsed sectors %d | %.2f s CPU |\n",
+                  name.c_str(), topo.num_faces(), ur.flips_before, ur.flips_after, a0.bad_vertices.size(),
+                  a0.bad_away_from_folds, a1.bad_vertices.size(), fs.infeasible.size(), fs.num_collapsed_sectors, cpu);
+      for (const auto& m : fs.messages) std::printf("    %s\n", m.c_str());
+      std::printf("    %s\n", ur.summary().c_str());
+      for (size_t i = 0; i < a1.bad_vertices.size() && i < 10; ++i) {
+        const int v = a1.bad_vertices[i];
+        const auto it = std::find(a0.bad_vertices.begin(), a0.bad_vertices.end(), v);
+        int folds = 0, on_feature = 0;
+        for (const int c : topo.vertex_corners(v)) {
+          const int f = core::HalfedgeMesh::face(c);
+          folds += core::orient2d_sign(map.corner_uv[3 * f], map.corner_uv[3 * f + 1], map.corner_uv[3 * f + 2]) <= 0;
+          on_feature += fm.edge_constrained[topo.edge(c)] != 0;
+        }
+        std::printf("    after untangle: v%d q=%d %+d turn (input: %+d turn, %d folded faces, %d feature edges)\n", v,
+                    map.vertex_index_quarters[v], a1.deviation_turns[i],
+                    it == a0.bad_vertices.end() ? 0 : a0.deviation_turns[it - a0.bad_vertices.begin()], folds,
+                    on_feature);
+      }
+      for (size_t i = 0; i < a0.bad_vertices.size() && i < 40; ++i)
+        std::printf("%s v%d q=%d %+d", i ? "," : "    input:", a0.bad_vertices[i],
+                    map.vertex_index_quarters[a0.bad_vertices[i]], a0.deviation_turns[i]);
+      std::printf("\n");
+      std::fflush(stdout);
+      return;
+    }
     for (const double target : g_targets) {
       quantize::QuantizeOptions opt;
       opt.target_faces = target;
       if (g_max_steps >= 0) opt.max_scale_steps = g_max_steps;
+      opt.untangle_angle_guard = g_guard;
       const auto t0 = Clock::now();
+      const std::clock_t c0 = std::clock();
+      auto cpu = [&]() { return double(std::clock() - c0) / CLOCKS_PER_SEC; };
       try {
         const quantize::QuantizeResult r = quantize::quantize_seamless_map(map, opt);
         const auto& q = r.report;
         const auto& a0 = q.attempts.front();
-        std::printf("| %s | %d | %d | %.0f | yes | %lld (%+.1f%%) | %d | %d | %d | %d / %d | %d | %.2f |\n", name.c_str(),
-                    topo.num_faces(), q.num_cones, target, q.expected_quads,
+        std::printf("| %s | %d | %d | %.0f | yes | %lld (%+.1f%%) | %d | %d | %d | %d / %d | %d | %.2f | %.2f |\n",
+                    name.c_str(), topo.num_faces(), q.num_cones, target, q.expected_quads,
                     100.0 * (double(q.expected_quads) / target - 1.0), q.scale_steps, q.flips_before,
                     q.flips_after_untangle, a0.num_non_positive_before_stiffening,
-                    a0.num_non_positive_after_untangle, q.flips_after, since(t0));
+                    a0.num_non_positive_after_untangle, q.flips_after, since(t0), cpu());
       } catch (const std::exception& ex) {
-        std::printf("| %s | %d | | %.0f | no: %s | | | | | | | %.2f |\n", name.c_str(), topo.num_faces(), target,
-                    one_line(ex.what()).c_str(), since(t0));
+        std::printf("| %s | %d | | %.0f | no: %s | | | | | | | %.2f | %.2f |\n", name.c_str(), topo.num_faces(),
+                    target, one_line(ex.what()).c_str(), since(t0), cpu());
       }
       std::fflush(stdout);
     }
   } catch (const std::exception& ex) {
-    std::printf("| %s | | | all | %s failed: %s | | | | | | | |\n", name.c_str(), stage.c_str(),
+    std::printf("| %s | | | all | %s failed: %s | | | | | | | | |\n", name.c_str(), stage.c_str(),
                 one_line(ex.what()).c_str());
   }
   std::fflush(stdout);
@@ -154,6 +201,10 @@ int main(int argc, char** argv) {
       for (std::string tok; std::getline(ss, tok, ',');) g_targets.push_back(std::stod(tok));
     } else if (a == "--max-steps" && i + 1 < argc) {
       g_max_steps = std::stoi(argv[++i]);
+    } else if (a == "--no-guard") {
+      g_guard = false;
+    } else if (a == "--diagnose") {
+      g_diagnose = true;
     } else if (a == "--run-all") {
       g_run_all = true;
     } else {
@@ -166,8 +217,8 @@ int main(int argc, char** argv) {
     paths.push_back(dir + "/mambo_S1_evocube.obj");
   }
   std::printf("| mesh | faces | cones | target | success | quads (vs target) | scale steps | flips in | "
-              "after untangle | after rounding / untangle | final | quantize s |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "after untangle | after rounding / untangle | final | quantize s | quantize CPU s |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& p : paths) census(p);
   return 0;
 }

@@ -19,8 +19,29 @@ const OptionTable<QuantizeOptions>& quantize_options_table() {
                   "Explicit uv scale (quads per unit of the normalized uv); overrides the config target when > 0.",
                   Range::at_least(0.0))
           .integer<int>("max_scale_steps", &QuantizeOptions::max_scale_steps,
-                        "Grow the scale by sqrt(2) at most this many times until the integer-grid map is valid.",
+                        "Grow the scale by scale_growth at most this many times until the integer-grid map is valid.",
                         Range::between(0, 64))
+          .number("scale_growth", &QuantizeOptions::scale_growth,
+                  "Scale factor per growth step (default 2^(1/4): the quad count grows by sqrt(2) per step).",
+                  Range::between(1.01, 4.0))
+          .integer<int>("max_scale_steps_with_input_folds", &QuantizeOptions::max_scale_steps_with_input_folds,
+                        "Growth steps allowed when the untangler leaves folds in the input map (larger scales do "
+                        "not remove them); -1: max_scale_steps.",
+                        Range::between(-1, 64))
+          .boolean("untangle_angle_guard", &QuantizeOptions::untangle_angle_guard,
+                   "Undo an untangler pass that moves a 2 pi winding between vertices (wrong cone angle sums).")
+          .boolean("merge_coincident_cones", &QuantizeOptions::merge_coincident_cones,
+                   "Merge two cones rounded onto one grid point when their indices sum to -1/4..+1/4.")
+          .boolean("separate_adjacent_cones", &QuantizeOptions::separate_adjacent_cones,
+                   "While rounding, keep edge-adjacent cones off the same grid point (neighbouring integer).")
+          .integer<int>("cone_separation_retries", &QuantizeOptions::cone_separation_retries,
+                        "Same-scale retries with one cone coordinate moved when adjacent cones still coincide.",
+                        Range::between(0, 64))
+          .boolean("keep_feature_order", &QuantizeOptions::keep_feature_order,
+                   "While rounding, cone and feature corners close to each other in one chart keep their order "
+                   "and stay >= 1 apart (thin strips between parallel feature lines do not collapse).")
+          .integer<int>("feature_order_rings", &QuantizeOptions::feature_order_rings,
+                        "keep_feature_order applies to pairs within this many faces.", Range::between(1, 16))
           .number("multiple_rounding_threshold", &QuantizeOptions::multiple_rounding_threshold,
                   "Greedy rounding: round several integers together while their summed residue stays below this.",
                   Range::between(0.0, 1.0))
@@ -83,7 +104,7 @@ void register_quantize_stage(StageRegistry& registry) {
   registry.add_codec(quantize_artifact_codec());
   StageDef s;
   s.name = "quantize";
-  s.version = 1;
+  s.version = 2;  // 2: angle guard, cone separation, feature order, 2^(1/4) steps
   s.options = &quantize_options_table();
   s.inputs = {"features", "frame_field", "integrate"};
   s.output = kQuantizeArtifactType;

@@ -7,6 +7,7 @@
 #include <memory>
 #include <cmath>
 #include <cstdlib>
+#include <set>
 #include <sstream>
 
 #include "core/error.h"
@@ -14,7 +15,10 @@
 #include "core/log.h"
 #include "core/sparse_solver.h"
 #include "core/variable_reducer.h"
+#include "quantize/angle_sums.h"
+#include "quantize/cone_merge.h"
 #include "quantize/disk_charts.h"
+#include "quantize/feature_sectors.h"
 #include "core/exact_predicates.h"
 #include "quantize/grid_math.h"
 #include "quantize/igm_assemble.h"
@@ -178,7 +182,7 @@ Eigen::VectorXd solve_reduced(const core::SparseMatrix& a, const Eigen::VectorXd
 // Untangler mesh at `scale`: reference = target triangles, 3D shape where they are not positive.
 // shape_reference: the 3D shapes everywhere (the RSP uv triangles are strongly anisotropic near folds;
 // on fandisk this untangles 16 -> 6 instead of 16 -> 15).
-UntangleMesh untangle_mesh_at(const Problem& p, double scale, bool shape_reference = false) {
+UntangleMesh untangle_mesh_at(const Problem& p, double scale, bool shape_reference = false, bool angle_guard = true) {
   const int nf = p.topo.num_faces();
   std::vector<std::array<Vector2d, 3>> ref(nf), fb(nf);
   for (int f = 0; f < nf; ++f)
@@ -186,11 +190,18 @@ UntangleMesh untangle_mesh_at(const Problem& p, double scale, bool shape_referen
       ref[f][c] = scale * p.target_uv[3 * f + c];
       fb[f][c] = scale * p.shape3d[f][c];
     }
-  return make_untangle_mesh(p.disk_faces, p.charts.num_disk_vertices, shape_reference ? fb : ref, &fb);
+  UntangleMesh m = make_untangle_mesh(p.disk_faces, p.charts.num_disk_vertices, shape_reference ? fb : ref, &fb);
+  if (!angle_guard) return m;
+  m.corner_vertex.resize(3 * nf);  // angle-sum guard: no pass may move a 2 pi winding between vertices
+  for (int h = 0; h < 3 * nf; ++h) m.corner_vertex[h] = p.topo.from(h);
+  m.vertex_expected_sum.resize(p.topo.num_vertices());
+  for (int v = 0; v < p.topo.num_vertices(); ++v)
+    m.vertex_expected_sum[v] = expected_angle_sum(p.topo, p.map->vertex_index_quarters, v);
+  return m;
 }
 
 // Pre-rounding untangler (QUANTIZE_EXTRACT.md 7 level 1): seamless + aligned map at scale 1.
-UntangleReport untangle_input(Problem& p) {
+UntangleReport untangle_input(Problem& p, bool angle_guard) {
   VariableReducer red(2 * p.charts.num_disk_vertices);
   add_map_constraints(p, red);
   core::SparseMatrix t, a;
@@ -198,7 +209,7 @@ UntangleReport untangle_input(Problem& p) {
   red.build(t, x0);
   assemble_energy(p, 1.0, std::vector<double>(p.topo.num_faces(), 1.0), a, b);
   Eigen::VectorXd y = solve_reduced(a, b, t, x0);
-  const UntangleMesh um = untangle_mesh_at(p, 1.0, true);
+  const UntangleMesh um = untangle_mesh_at(p, 1.0, true, angle_guard);
   const UntangleReport rep = untangle(um, t, x0, y);
   const Eigen::VectorXd x = t * y + x0;
   for (int h = 0; h < p.topo.num_halfedges(); ++h) p.target_uv[h] = x.segment<2>(2 * p.charts.corner_disk_vertex[h]);
@@ -218,9 +229,13 @@ struct AttemptResult {
   int non_positive_after_untangle = -1;
   int stuck_faces = 0;
   std::string untangle_log;
+  int num_merged_cones = 0;
+  std::vector<int> collapsed_cone_ints;  // see the cone separation retry in quantize_seamless_map
 };
 
-AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt) {
+// second_choice: integer functionals rounded to their second-nearest integer (cone separation retry).
+AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt,
+                      const std::set<int>& second_choice = {}) {
   AttemptResult res;
   const auto& topo = p.topo;
   const auto& ch = p.charts;
@@ -231,10 +246,14 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
 
   // Integer set.
   std::vector<IntegerFunctional> ints;
+  std::vector<std::array<int, 2>> cone_ints(topo.num_vertices(), {-1, -1});
   for (int v = 0; v < topo.num_vertices(); ++v) {
     if (p.map->vertex_index_quarters[v] == 0 || topo.is_isolated_vertex(v)) continue;
     const int c = *topo.vertex_corners_begin(v);
-    for (int k = 0; k < 2; ++k) ints.push_back({{{var(dv[c], k), 1.0}}, 0});
+    for (int k = 0; k < 2; ++k) {
+      cone_ints[v][k] = static_cast<int>(ints.size());
+      ints.push_back({{{var(dv[c], k), 1.0}}, 0});
+    }
   }
   // Cut-graph nodes (branch points, cut ends on the boundary) on integer points, so that every arc
   // translation follows from integer end points and no half-integer conflicts arise (3.2, 4.3).
@@ -264,6 +283,14 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     }
   }
   res.num_integer = static_cast<int>(ints.size());
+  // Edges between two cones, as the disk vertices of their endpoints in one face (separation check).
+  std::vector<std::pair<int, int>> cone_edges;
+  for (int h = 0; h < nh; ++h) {
+    const int a = topo.from(h), b = topo.to(h);
+    if ((a > b && topo.twin(h) >= 0) || cone_ints[a][0] < 0 || cone_ints[b][0] < 0) continue;
+    cone_edges.push_back({dv[h], dv[HalfedgeMesh::next(h)]});
+  }
+  std::vector<double> rounding_residue(ints.size(), 0.0);
 
   core::SparseMatrix a;
   Eigen::VectorXd b;
@@ -308,6 +335,96 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
   };
 
   solve();
+  // Order of integer-constrained coordinates (strip separation, the validity the integer edge vectors
+  // of 3.5 give by construction): two cone / feature corners a few faces apart in one chart whose
+  // coordinate k differs in the continuous map must keep the sign of the difference and stay at
+  // least one unit apart once both are fixed (else the strip between two parallel feature lines, or
+  // between a cone and a line, collapses or flips whatever the free points do).
+  struct OrderPair {
+    int va, vb;
+    double sign;
+  };
+  std::vector<OrderPair> order_pairs;
+  std::vector<int> order_open;
+  if (opt.keep_feature_order) {
+    // Axis bits per disk vertex: bit k if it lies on a feature/boundary edge with constant coordinate
+    // k in its chart (a disk vertex has one chart). Cones alone do not count: two cones may share a
+    // coordinate; only their coincidence is excluded (separate_adjacent_cones).
+    std::vector<char> axis_bits(ndv, 0);
+    for (int e = 0; e < ne; ++e) {
+      if (p.feature_axis[e] < 0) continue;
+      for (const int h : {topo.edge_h0(e), topo.edge_h1(e)}) {
+        if (h < 0) continue;
+        const Vector2d d = x.segment<2>(2 * dv[HalfedgeMesh::next(h)]) - x.segment<2>(2 * dv[h]);
+        const int k = std::abs(d.x()) <= std::abs(d.y()) ? 0 : 1;
+        axis_bits[dv[h]] |= 1 << k;
+        axis_bits[dv[HalfedgeMesh::next(h)]] |= 1 << k;
+      }
+    }
+    std::vector<char> feature_bits = axis_bits;  // cones count against feature lines (a cone may not
+    for (int h = 0; h < nh; ++h)                 // cross a nearby line), not against other cones
+      if (cone_ints[topo.from(h)][0] >= 0) axis_bits[dv[h]] = 3;
+    std::vector<char> constrained(topo.num_vertices(), 0);
+    for (int h = 0; h < nh; ++h) constrained[topo.from(h)] |= axis_bits[dv[h]] != 0;
+    // Pairs of constrained corners within opt.feature_order_rings faces of each other in one chart
+    // (BFS across non-cut edges), closer than 2.5 units along the axis: thin strips only.
+    std::set<std::pair<int, int>> seen;
+    std::vector<int> stamp(topo.num_faces(), -1), front, next;
+    for (int f = 0; f < topo.num_faces(); ++f) {
+      std::vector<int> mine;
+      for (int c = 0; c < 3; ++c)
+        if (constrained[topo.from(3 * f + c)]) mine.push_back(3 * f + c);
+      if (mine.empty()) continue;
+      std::vector<int> reached = {f};
+      stamp[f] = f;
+      front = {f};
+      for (int ring = 0; ring < opt.feature_order_rings; ++ring) {
+        next.clear();
+        for (const int g : front)
+          for (int c = 0; c < 3; ++c) {
+            const int tw = topo.twin(3 * g + c);
+            if (tw < 0 || ch.edge_cut[topo.edge(tw)]) continue;
+            const int gg = HalfedgeMesh::face(tw);
+            if (stamp[gg] == f) continue;
+            stamp[gg] = f;
+            next.push_back(gg);
+            reached.push_back(gg);
+          }
+        front.swap(next);
+      }
+      for (const int g : reached)
+        for (int c2 = 0; c2 < 3; ++c2) {
+          const int h2 = 3 * g + c2;
+          if (!constrained[topo.from(h2)]) continue;
+          for (const int h1 : mine)
+            for (int k = 0; k < 2; ++k) {
+              const int va = var(dv[h1], k), vb = var(dv[h2], k);
+              if (va == vb || !(axis_bits[dv[h1]] & axis_bits[dv[h2]] & (1 << k))) continue;
+              if (!((feature_bits[dv[h1]] | feature_bits[dv[h2]]) & (1 << k))) continue;  // cone-cone
+              const double d = x[vb] - x[va];
+              if (std::abs(d) < 1e-6 || std::abs(d) > 2.5) continue;
+              if (!seen.insert({std::min(va, vb), std::max(va, vb)}).second) continue;
+              order_open.push_back(static_cast<int>(order_pairs.size()));
+              order_pairs.push_back({va, vb, d > 0 ? 1.0 : -1.0});
+            }
+        }
+    }
+  }
+  // True if a pair is fixed out of order; prune: drop the pairs fixed in order.
+  auto order_violated = [&](bool prune) {
+    size_t o = 0;
+    bool bad = false;
+    for (size_t i = 0; i < order_open.size(); ++i) {
+      const OrderPair& op = order_pairs[order_open[i]];
+      double ca = 0.0, cb = 0.0;
+      const bool fixed = red.expression(op.va, &ca).empty() && red.expression(op.vb, &cb).empty();
+      if (fixed && (cb - ca) * op.sign < 0.5) bad = true;
+      if (!(fixed && prune)) order_open[o++] = order_open[i];
+      if (bad && !prune) return true;
+    }
+    if (prune) order_open.resize(o);
+    return bad;
+  };
   std::vector<int> remaining(ints.size());
   for (size_t i = 0; i < ints.size(); ++i) remaining[i] = static_cast<int>(i);
   while (true) {
@@ -350,7 +467,19 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
         if (ints[j].priority_class <= std::max(2, cls)) watch.push_back(j);
     }
     std::vector<char> now_determined;
+    bool order_active = true;  // off for a value none of whose neighbours keeps the order (then it
+                               // is rounded as without the rule; the attempt may still fail later)
     auto forced_off_integer = [&]() {
+      if (order_active && order_violated(false)) return true;
+      if (cls == 0 && opt.separate_adjacent_cones)
+        for (const auto& [da, db] : cone_edges) {  // two adjacent cones fixed onto one grid point
+          bool same = true;
+          for (int k = 0; k < 2 && same; ++k) {
+            double ca = 0.0, cb = 0.0;
+            same = red.expression(var(da, k), &ca).empty() && red.expression(var(db, k), &cb).empty() && ca == cb;
+          }
+          if (same) return true;
+        }
       now_determined.assign(watch.size(), 0);
       for (size_t w = 0; w < watch.size(); ++w) {
         double c = 0.0;
@@ -376,6 +505,8 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
       const IntegerFunctional& f = ints[cand[k].second];
       const double v = value(f);
       double target = std::round(v);
+      rounding_residue[cand[k].second] = std::abs(v - target);
+      if (second_choice.count(cand[k].second)) target = v >= target ? target + 1 : target - 1;
       if (f.priority_class <= opt.parity_guard_max_class) {
         const double other = v >= target ? target + 1 : target - 1;
         const double tries[4] = {target, other, 2 * target - other, 2 * other - target};
@@ -392,17 +523,23 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
         const double other = v >= target ? target + 1 : target - 1;
         const double tries[4] = {target, other, 2 * target - other, 2 * other - target};
         bool ok = false;
-        for (const double t : tries) {
-          const core::RowResult rr = red.add_equality(f.terms, t, -1);
-          if (rr.status != core::RowStatus::inconsistent && !forced_off_integer()) {
-            committed.push_back({cand[k].second, t});
-            prune_watch();
-            if (t != std::round(v)) ++res.parity_fixes;
-            ok = true;
-            break;
+        for (int pass = 0; pass < 2 && !ok; ++pass) {
+          order_active = pass == 0 && !order_open.empty();
+          if (pass == 1 && !(opt.keep_feature_order && !order_open.empty())) break;
+          for (const double t : tries) {
+            const core::RowResult rr = red.add_equality(f.terms, t, -1);
+            if (rr.status != core::RowStatus::inconsistent && !forced_off_integer()) {
+              committed.push_back({cand[k].second, t});
+              prune_watch();
+              order_violated(true);
+              if (t != std::round(v)) ++res.parity_fixes;
+              ok = true;
+              break;
+            }
+            restore();
           }
-          restore();
         }
+        order_active = true;
         (void)ok;  // left open when no neighbour fits: a later batch (or the conflict report) handles it
         continue;
       }
@@ -453,7 +590,7 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     return nbad;
   };
   auto run_untangler = [&]() {
-    if (!um) um = std::make_unique<UntangleMesh>(untangle_mesh_at(p, scale));
+    if (!um) um = std::make_unique<UntangleMesh>(untangle_mesh_at(p, scale, false, opt.untangle_angle_guard));
     const Eigen::VectorXd y_before = y;
     const int angles_before = opt.untangle_angle_check ? bad_angle_sums() : 0;
     const UntangleReport ur = untangle(*um, t, x0, y);
@@ -497,6 +634,40 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     return res;
   }
   res.validity = check_integer_grid_map(res.igm);
+  if (!res.validity.valid && opt.merge_coincident_cones && res.validity.num_negative_faces == 0 &&
+      res.validity.num_non_positive_faces > 0) {
+    IntegerGridMap merged = res.igm;
+    const ConeMergeReport mr = merge_coincident_cones(merged);
+    if (mr.num_merged == 0 && mr.num_skipped > 0)
+      res.untangle_log += (res.untangle_log.empty() ? "" : " | ") + std::to_string(mr.num_skipped) +
+                          " coincident cone pair(s) not mergeable";
+    if (mr.num_merged > 0) {
+      const IgmValidity mv = check_integer_grid_map(merged);
+      res.untangle_log += (res.untangle_log.empty() ? "" : " | ") + std::to_string(mr.num_merged) +
+                          " coincident cone pair(s) merged" + (mv.valid ? "" : " (still invalid, not kept)");
+      if (mv.valid) {
+        res.igm = std::move(merged);
+        res.validity = mv;
+        res.num_merged_cones = mr.num_merged;
+      }
+    }
+  }
+  // Collapsed cone pairs: an edge between two cones rounded onto the same grid point makes its two
+  // triangles degenerate whatever the other points do (IGM singularity separation, 3.2). Report the
+  // coordinate of one cone whose rounding was the least certain, for a retry with its other neighbour.
+  if (!res.validity.valid)
+    for (int h = 0; h < nh; ++h) {
+      const int a = topo.from(h), b = topo.to(h);
+      if (a > b && topo.twin(h) >= 0) continue;
+      if (cone_ints[a][0] < 0 || cone_ints[b][0] < 0) continue;
+      if (x.segment<2>(2 * dv[h]) != x.segment<2>(2 * dv[HalfedgeMesh::next(h)])) continue;
+      const int w = std::max(a, b);
+      core::log_info("quantize: cones " + std::to_string(a) + " (" + std::to_string(p.map->vertex_index_quarters[a]) +
+                     "/4) and " + std::to_string(b) + " (" + std::to_string(p.map->vertex_index_quarters[b]) +
+                     "/4) rounded onto one grid point");
+      const int k = rounding_residue[cone_ints[w][0]] >= rounding_residue[cone_ints[w][1]] ? 0 : 1;
+      res.collapsed_cone_ints.push_back(cone_ints[w][k]);
+    }
   res.valid = res.validity.valid;
   if (res.valid) {
     res.outcome = "valid";
@@ -546,9 +717,9 @@ double uv_scale_for_target(const SeamlessMap& map, const QuantizeOptions& opt, d
   return std::sqrt(quads / uv_area);
 }
 
-UntangleReport untangle_seamless_map(SeamlessMap& map) {
+UntangleReport untangle_seamless_map(SeamlessMap& map, bool angle_guard) {
   Problem prob = make_problem(map);
-  const UntangleReport rep = untangle_input(prob);
+  const UntangleReport rep = untangle_input(prob, angle_guard);
   map.corner_uv = prob.target_uv;
   map.edge_rotation = prob.charts.edge_rotation;
   return rep;
@@ -556,7 +727,7 @@ UntangleReport untangle_seamless_map(SeamlessMap& map) {
 
 QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (opt.max_scale_steps < 0 || !(opt.multiple_rounding_threshold >= 0.0) || !(opt.integer_tolerance > 0.0))
+  if (opt.max_scale_steps < 0 || !(opt.scale_growth > 1.0) || !(opt.multiple_rounding_threshold >= 0.0) || !(opt.integer_tolerance > 0.0))
     throw core::Error(core::ErrorCode::bad_config, "quantize: invalid options (negative steps or tolerances)");
   QuantizeResult out;
   QuantizeReport& rep = out.report;
@@ -574,6 +745,28 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
        << " non-positive input triangles, seam residual " << rep.input_seam_residual;
     core::log_info(os.str());
   }
+  {
+    const AngleSumCensus ac = angle_sum_census(prob.topo, map.corner_uv, map.vertex_index_quarters);
+    rep.bad_angle_sums_before = static_cast<int>(ac.bad_vertices.size());
+    rep.bad_angle_sums_away_from_folds = ac.bad_away_from_folds;
+    rep.bad_angle_sums_after_untangle = rep.bad_angle_sums_before;
+    std::ostringstream os;
+    os << "quantize: input uv angle sums: " << ac.bad_vertices.size() << " vertices off the cone index ("
+       << ac.bad_away_from_folds << " away from folds)";
+    for (size_t i = 0; i < ac.bad_vertices.size() && i < 12; ++i)
+      os << (i ? ", " : ": ") << "v" << ac.bad_vertices[i] << " q=" << map.vertex_index_quarters[ac.bad_vertices[i]]
+         << " " << (ac.deviation_turns[i] > 0 ? "+" : "") << ac.deviation_turns[i] << " turn";
+    core::log_info(os.str());
+  }
+  {
+    const FeatureSectorReport fs = analyze_feature_sectors(map);
+    rep.infeasible_feature_vertices = static_cast<int>(fs.infeasible.size());
+    std::ostringstream os;
+    os << "quantize: feature sectors: " << fs.num_feature_vertices << " feature vertices, " << fs.num_collapsed_sectors
+       << " collapsed sectors in the input, " << fs.infeasible.size() << " vertices where no fold-free aligned map exists";
+    for (const auto& m : fs.messages) os << "; " << m;
+    core::log_info(os.str());
+  }
   rep.flips_after_untangle = rep.flips_before;
   if (opt.untangle) {
     // the glued disk-chart map can differ from the per-face input only by round-off; count there
@@ -581,19 +774,53 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
     for (int f = 0; f < map.mesh.num_faces(); ++f)
       flips_glued += core::orient2d_sign(prob.target_uv[3 * f], prob.target_uv[3 * f + 1], prob.target_uv[3 * f + 2]) <= 0;
     if (flips_glued > 0) {
-      const UntangleReport ur = untangle_input(prob);
+      const UntangleReport ur = untangle_input(prob, opt.untangle_angle_guard);
       rep.flips_after_untangle = ur.flips_after;
       rep.untangle_summary = ur.summary();
       rep.untangle_seconds = ur.seconds;
       core::log_info("quantize: input map " + ur.summary());
+      const AngleSumCensus ac = angle_sum_census(prob.topo, prob.target_uv, map.vertex_index_quarters);
+      rep.bad_angle_sums_after_untangle = static_cast<int>(ac.bad_vertices.size());
+      std::ostringstream os;
+      os << "quantize: uv angle sums after the untangler: " << ac.bad_vertices.size() << " vertices off the cone index";
+      for (size_t i = 0; i < ac.bad_vertices.size() && i < 12; ++i)
+        os << (i ? ", " : ": ") << "v" << ac.bad_vertices[i] << " q=" << map.vertex_index_quarters[ac.bad_vertices[i]]
+           << " " << (ac.deviation_turns[i] > 0 ? "+" : "") << ac.deviation_turns[i] << " turn";
+      core::log_info(os.str());
     } else {
       rep.flips_after_untangle = 0;
     }
   }
-  for (int step = 0; step <= opt.max_scale_steps; ++step) {
-    const double scale = rep.initial_scale * std::pow(std::sqrt(2.0), step);
+  int max_steps = opt.max_scale_steps;
+  if (rep.flips_after_untangle > 0 && opt.max_scale_steps_with_input_folds >= 0 &&
+      opt.max_scale_steps_with_input_folds < max_steps) {
+    max_steps = opt.max_scale_steps_with_input_folds;
+    core::log_info("quantize: the untangled input still has " + std::to_string(rep.flips_after_untangle) +
+                   " folds; at most " + std::to_string(max_steps) + " scale steps");
+  }
+  for (int step = 0; step <= max_steps; ++step) {
+    const double scale = rep.initial_scale * std::pow(opt.scale_growth, step);
     const auto ta = std::chrono::steady_clock::now();
     AttemptResult ar = attempt(prob, scale, opt);
+    // Cone separation (IGM 2013, 3.2): two adjacent cones rounded onto one grid point; retry the same
+    // scale with one coordinate of one of them rounded to its other neighbouring integer.
+    std::set<int> second_choice;
+    for (int retry = 0; retry < opt.cone_separation_retries && !ar.valid && !ar.collapsed_cone_ints.empty(); ++retry) {
+      const size_t before = second_choice.size();
+      second_choice.insert(ar.collapsed_cone_ints.begin(), ar.collapsed_cone_ints.end());
+      if (second_choice.size() == before) break;
+      core::log_info("quantize: scale " + std::to_string(scale) + ": " + std::to_string(ar.collapsed_cone_ints.size()) +
+                     " cone pair(s) rounded onto one grid point; retrying with " + std::to_string(second_choice.size()) +
+                     " cone coordinate(s) on their other neighbouring integer");
+      AttemptResult again = attempt(prob, scale, opt, second_choice);
+      core::log_info("quantize: scale " + std::to_string(scale) + " separation retry: " + again.outcome);
+      const bool better = again.valid || ar.igm.corner_uv.empty() ||
+                          (!again.igm.corner_uv.empty() &&
+                           again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces);
+      const std::vector<int> next = again.collapsed_cone_ints;
+      if (better) ar = std::move(again);
+      ar.collapsed_cone_ints = next;  // the next retry adds the pairs the last one collapsed
+    }
     if (!ar.valid && !opt.round_cut_nodes && ar.outcome.rfind("integer conflict", 0) == 0) {
       // Parity conflict (a cone or feature forced to a half integer by earlier roundings): retry the
       // same scale with the cut nodes on integer points before growing the scale (3.2, 4.3).
@@ -632,13 +859,14 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
       rep.num_integer_variables = ar.num_integer;
       rep.num_rounding_solves = ar.solves;
       rep.num_stiffening_iterations = ar.stiffening_iterations;
+      rep.num_merged_cones = ar.num_merged_cones;
       rep.flips_after = ar.validity.num_non_positive_faces;
       rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return out;
     }
   }
   std::ostringstream os;
-  os << "quantize: no valid integer-grid map after " << opt.max_scale_steps + 1 << " scales (target "
+  os << "quantize: no valid integer-grid map after " << max_steps + 1 << " scales (target "
      << rep.target_quads << " quads):";
   for (const auto& a : rep.attempts) os << " [scale " << a.scale << ": " << a.outcome << "]";
   throw core::Error(core::ErrorCode::stage_failed, os.str());

@@ -16,7 +16,10 @@ struct QuantizeOptions {
   double target_edge_length = 0.0;  // quad edge length in SeamlessMap::mesh units (used when > 0
                                     // and target_faces is 0)
   double uv_scale = 0.0;            // explicit uv scale; overrides both targets when > 0
-  int max_scale_steps = 8;          // grow the scale by sqrt(2) at most this many times
+  int max_scale_steps = 8;          // grow the scale by scale_growth at most this many times
+  double scale_growth = 1.189207115002721;  // 2^(1/4): quads x sqrt(2) per step (was sqrt(2): x2)
+  int max_scale_steps_with_input_folds = 2;  // cap when the pre-rounding untangler leaves folds (the
+                                             // rounding rarely removes them); -1: no cap
   double multiple_rounding_threshold = 0.5;  // greedy: round together while the summed residue
                                              // stays below this (CoMISo's default, 3.1)
   double min_batch_fraction = 0.1;  // greedy: round at least this fraction of the open integers of
@@ -34,7 +37,21 @@ struct QuantizeOptions {
                                     // is forced off the integers (a half-integer holonomy fixed point
                                     // c = (I-R)^-1 t, 2.5 / 6.3) undo from a per-batch snapshot and try the
                                     // neighbouring integers (a copy per conflict, not per candidate); -1 off
+  bool untangle_angle_guard = true;  // untangler passes may not move a 2 pi winding between vertices
+                                     // (fold-free vertices with a wrong angle sum; angle_sums.h)
   bool untangle_angle_check = true;  // discard an untangled rounded map that changes uv angle sums
+  bool merge_coincident_cones = true;  // collapse an edge between two cones rounded onto one grid
+                                       // point when their indices add up to -1/4..+1/4 (cone_merge.h)
+  bool separate_adjacent_cones = true;  // while rounding cones (with the parity repair): a value that
+                                       // puts two edge-adjacent cones onto one grid point is replaced
+                                       // by its neighbouring integers (IGM singularity separation, 3.2)
+  bool keep_feature_order = true;  // while rounding cones / cut nodes / features (with the parity repair):
+                                   // cone / feature corners near each other (feature_order_rings, one
+                                   // chart, < 2.5 units apart) keep their continuous order once fixed,
+                                   // >= 1 apart (no collapsed or flipped strips between feature lines)
+  int feature_order_rings = 2;     // keep_feature_order: pairs within this many faces (same chart)
+  int cone_separation_retries = 2;  // same-scale retries when adjacent cones round onto one grid point
+                                    // (the second-nearest integer for one coordinate of one of them)
   double integer_tolerance = 1e-6;  // max distance to an integer accepted before snapping
   bool untangle = true;             // untangle the input map (seamless + aligned kept exact) before
                                     // rounding and the rounded map (integers fixed) after it (6.4, 7)
@@ -56,15 +73,21 @@ struct QuantizeReport {
   double target_quads = 0.0;        // quad count the initial scale aims at
   double initial_scale = 0.0;
   double final_scale = 0.0;
-  int scale_steps = 0;              // sqrt(2) growth steps used
+  int scale_steps = 0;              // scale_growth steps used
   long long expected_quads = 0;     // sum of uv areas of the result
   int num_cones = 0;
   int num_cut_edges = 0;
   int num_integer_variables = 0;    // cone coordinates + feature iso-values + cut translations
   int num_rounding_solves = 0;      // linear solves in the final attempt
   int num_stiffening_iterations = 0; // in the final attempt
+  int num_merged_cones = 0;         // coincident cone pairs collapsed in the final attempt
   int flips_before = 0;             // non-positive input triangles (exact)
   int flips_after_untangle = 0;     // non-positive after the pre-rounding untangler (exact)
+  int bad_angle_sums_before = 0;    // vertices whose uv angle sum differs from the cone index (input)
+  int bad_angle_sums_away_from_folds = 0;  // of which none of the incident faces is folded (input)
+  int bad_angle_sums_after_untangle = 0;   // after the pre-rounding untangler
+  int infeasible_feature_vertices = 0;     // vertices whose feature sectors cannot all be fold-free
+                                           // under the alignment constraints (feature_sectors.h)
   std::string untangle_summary;     // what the pre-rounding untangler did
   double untangle_seconds = 0.0;
   int flips_after = 0;
@@ -85,7 +108,7 @@ double uv_scale_for_target(const SeamlessMap& map, const QuantizeOptions& option
 
 // Untangles the map in place in the reduced seamless + aligned variables (the pre-rounding step of
 // quantize_seamless_map): corner_uv / edge_rotation are rewritten in charts glued along a spanning tree.
-UntangleReport untangle_seamless_map(SeamlessMap& map);
+UntangleReport untangle_seamless_map(SeamlessMap& map, bool angle_guard = true);
 
 // Greedy MIQ-style rounding with re-solves, growing the scale until the IGM is valid. Throws
 // Error(stage_failed) when no attempt gives a valid map (the message lists the attempts).

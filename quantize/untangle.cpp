@@ -38,6 +38,9 @@ struct Sub {
   SpMat ts;                // #x by #z (selected columns of t)
   double total_area = 0.0;
   double theta = 1.0 / 128.0;
+  std::vector<int> anchors;         // points pulled to anchor_pos (winding repair, see untangle())
+  VectorXd anchor_pos;              // #x
+  double anchor_weight = 0.0;       // per coordinate, energy units per squared length
 };
 
 Vector2d point(const VectorXd& x, int p) { return {x[2 * p], x[2 * p + 1]}; }
@@ -84,6 +87,12 @@ double energy(const Sub& s, const VectorXd& x, double eps, VectorXd* gx) {
       (*gx)[2 * v[0] + k] -= gp(k, 0) + gp(k, 1);
     }
   }
+  for (const int p : s.anchors)
+    for (int k = 0; k < 2; ++k) {
+      const double d = x[2 * p + k] - s.anchor_pos[2 * p + k];
+      e += s.anchor_weight * d * d;
+      if (gx) (*gx)[2 * p + k] += 2.0 * s.anchor_weight * d;
+    }
   return e;
 }
 
@@ -252,6 +261,39 @@ int lbfgs(const Sub& s, const VectorXd& xb, const VectorXd& z0, VectorXd& z, Vec
   return it;
 }
 
+// Tutte-style restart (Floater / Tutte: uniform positive edge weights): y on the columns `cols`
+// minimizes sum over the active faces of sum_edges |x_a - x_b|^2 with the other columns fixed.
+// Edges lie in one chart each (disk charts), so seams and the reducer's rows stay exact.
+void harmonic_restart(const Sub& s, VectorXd& y, const std::vector<int>& cols, const SpMat& t, const VectorXd& x0) {
+  const UntangleMesh& m = *s.mesh;
+  const int nx = static_cast<int>(t.rows());
+  std::vector<Eigen::Triplet<double>> trip;
+  for (const int f : s.faces)
+    for (int c = 0; c < 3; ++c) {
+      const int a = m.faces[f][c], b = m.faces[f][(c + 1) % 3];
+      for (int k = 0; k < 2; ++k) {
+        trip.emplace_back(2 * a + k, 2 * a + k, 1.0);
+        trip.emplace_back(2 * b + k, 2 * b + k, 1.0);
+        trip.emplace_back(2 * a + k, 2 * b + k, -1.0);
+        trip.emplace_back(2 * b + k, 2 * a + k, -1.0);
+      }
+    }
+  SpMat l(nx, nx);
+  l.setFromTriplets(trip.begin(), trip.end());
+  VectorXd yfix = y;
+  for (const int c : cols) yfix[c] = 0.0;
+  const VectorXd xfix = t * yfix + x0;
+  SpMat h = SpMat(s.ts.transpose()) * l * s.ts;
+  double tr = 0.0;
+  for (int i = 0; i < h.rows(); ++i) tr += h.coeff(i, i);
+  for (int i = 0; i < h.rows(); ++i) h.coeffRef(i, i) += 1e-10 * tr / std::max<Eigen::Index>(1, h.rows());
+  Eigen::SimplicialLDLT<SpMat> ldlt(h);
+  if (ldlt.info() != Eigen::Success) return;
+  const VectorXd z = ldlt.solve(-(s.ts.transpose() * (l * xfix)));
+  if (ldlt.info() != Eigen::Success || !z.allFinite()) return;
+  for (size_t i = 0; i < cols.size(); ++i) y[cols[i]] = z[i];
+}
+
 struct PassResult {
   int outer = 0, lbfgs = 0, flips = 0;
 };
@@ -370,14 +412,71 @@ std::vector<int> non_positive_faces(const UntangleMesh& mesh, const VectorXd& x)
   return bad;
 }
 
+namespace {
+
+// Vertices (mesh.corner_vertex groups) none of whose faces is non-positive and whose angle sum is
+// more than pi/4 off mesh.vertex_expected_sum; 0 without the guard.
+int wrong_angle_sums(const UntangleMesh& m, const VectorXd& x) {
+  if (m.corner_vertex.empty()) return 0;
+  const int nv = static_cast<int>(m.vertex_expected_sum.size());
+  std::vector<double> sum(nv, 0.0);
+  std::vector<char> folded(nv, 0), used(nv, 0);
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+    const auto& v = m.faces[f];
+    const bool bad = core::orient2d_sign(point(x, v[0]), point(x, v[1]), point(x, v[2])) <= 0;
+    for (int c = 0; c < 3; ++c) {
+      const int g = m.corner_vertex[3 * f + c];
+      const Vector2d p0 = point(x, v[c]);
+      const Vector2d e1 = point(x, v[(c + 1) % 3]) - p0, e2 = point(x, v[(c + 2) % 3]) - p0;
+      sum[g] += std::atan2(e1.x() * e2.y() - e1.y() * e2.x(), e1.dot(e2));
+      folded[g] |= bad;
+      used[g] = 1;
+    }
+  }
+  int n = 0;
+  for (int g = 0; g < nv; ++g) n += used[g] && !folded[g] && std::abs(sum[g] - m.vertex_expected_sum[g]) > 0.25 * M_PI;
+  return n;
+}
+
+}  // namespace
+
+namespace {
+
+// Per vertex group: round((angle sum - expected) / 2 pi); 0 for unused groups.
+std::vector<int> group_turns(const UntangleMesh& m, const VectorXd& x) {
+  const int nv = static_cast<int>(m.vertex_expected_sum.size());
+  std::vector<double> sum(nv, 0.0);
+  std::vector<char> used(nv, 0);
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+    const auto& v = m.faces[f];
+    for (int c = 0; c < 3; ++c) {
+      const int g = m.corner_vertex[3 * f + c];
+      const Vector2d p0 = point(x, v[c]);
+      const Vector2d e1 = point(x, v[(c + 1) % 3]) - p0, e2 = point(x, v[(c + 2) % 3]) - p0;
+      sum[g] += std::atan2(e1.x() * e2.y() - e1.y() * e2.x(), e1.dot(e2));
+      used[g] = 1;
+    }
+  }
+  std::vector<int> turns(nv, 0);
+  for (int g = 0; g < nv; ++g)
+    if (used[g]) turns[g] = static_cast<int>(std::lround((sum[g] - m.vertex_expected_sum[g]) / (2 * M_PI)));
+  return turns;
+}
+
+}  // namespace
+
 std::string UntangleReport::summary() const {
   std::ostringstream os;
   os << "untangle: " << flips_before << " -> " << flips_after << " non-positive faces";
   if (stuck_faces > 0) os << " (" << stuck_faces << " without freedom)";
+  if (wrong_angle_sums_before + wrong_angle_sums_after > 0)
+    os << ", fold-free vertices with a wrong angle sum " << wrong_angle_sums_before << " -> " << wrong_angle_sums_after;
   if (locked_faces > 0) os << " (" << locked_faces << " locked by the constraints)";
   for (const auto& p : passes)
     os << "; " << p.region << ": " << p.free_variables << " vars, " << p.active_faces << " faces, "
-       << p.outer_iterations << " outer / " << p.lbfgs_iterations << " lbfgs its -> " << p.flips_after;
+       << p.outer_iterations << " outer / " << p.lbfgs_iterations << " lbfgs its -> " << p.flips_after
+       << (p.winding_retries ? " after " + std::to_string(p.winding_retries) + " winding retries" : "")
+       << (p.harmonic_restart ? " (Tutte restart)" : "") << (p.undone ? " (undone)" : "");
   os << "; " << seconds << " s";
   return os.str();
 }
@@ -392,6 +491,10 @@ UntangleReport untangle(const UntangleMesh& mesh, const SpMat& t, const VectorXd
   VectorXd x = t * y + x0;
   std::vector<int> bad = non_positive_faces(mesh, x);
   rep.flips_before = static_cast<int>(bad.size());
+  if (!mesh.corner_vertex.empty() && mesh.corner_vertex.size() != 3 * mesh.faces.size())
+    throw core::Error(core::ErrorCode::internal, "untangle: corner_vertex needs 3 entries per face");
+  int wrong = wrong_angle_sums(mesh, x);
+  rep.wrong_angle_sums_before = wrong;
   auto all_min_det = [&]() {
     double md = 1e300;
     for (int f = 0; f < nf; ++f) md = std::min(md, face_det(mesh, f, x));
@@ -511,24 +614,89 @@ UntangleReport untangle(const UntangleMesh& mesh, const SpMat& t, const VectorXd
       if (face_on[f]) s.faces.push_back(f), s.total_area += mesh.ref_area[f];
     const VectorXd y_before = y;
     const size_t bad_before = bad.size();
-    const PassResult pr = run_pass(s, y, cols, t, x0, 0.5 * mean_edge, opt);
+    PassResult pr = run_pass(s, y, cols, t, x0, 0.5 * mean_edge, opt);
     x = t * y + x0;
     bad = non_positive_faces(mesh, x);
-    if (bad.size() > bad_before) {  // never hand back more folds than the pass started with
+    int wrong_now = wrong_angle_sums(mesh, x);
+    // Winding repair: a vertex that gained a turn it did not lack (fold-free with a sum 2 pi too
+    // large, e.g. a neighbour of a cone that wrapped around it instead of the cone unfolding) is
+    // pinned to its position before the pass, and the pass is rerun from there.
+    int retries = 0;
+    if (wrong_now > wrong && !mesh.corner_vertex.empty()) {
+      const VectorXd x_before = t * y_before + x0;
+      const std::vector<int> turns_before = group_turns(mesh, x_before);
+      std::vector<char> pinned(np, 0);
+      s.anchor_pos = x_before;
+      s.anchor_weight = 10.0 / (mean_edge * mean_edge);
+      for (; retries < opt.max_winding_retries && wrong_now > wrong; ++retries) {
+        const std::vector<int> turns = group_turns(mesh, x);
+        int added = 0;
+        for (int f = 0; f < nf; ++f)
+          for (int c = 0; c < 3; ++c) {
+            const int g = mesh.corner_vertex[3 * f + c], q = mesh.faces[f][c];
+            if (turns[g] > std::max(turns_before[g], 0) && !pinned[q]) pinned[q] = 1, s.anchors.push_back(q), ++added;
+          }
+        if (added == 0) break;
+        y = y_before;
+        const PassResult pr2 = run_pass(s, y, cols, t, x0, 0.5 * mean_edge, opt);
+        pr.outer += pr2.outer;
+        pr.lbfgs += pr2.lbfgs;
+        x = t * y + x0;
+        bad = non_positive_faces(mesh, x);
+        wrong_now = wrong_angle_sums(mesh, x);
+      }
+    }
+    // Tutte restart: the pass left folds or moved a winding; re-embed the region harmonically with
+    // its surroundings fixed and run the pass again from there (QUANTIZE_EXTRACT.md 7 level 1).
+    bool restarted = false;
+    if (opt.harmonic_restart && (wrong_now > wrong || !bad.empty())) {
+      const VectorXd y_pass = y;
+      const int bad_pass = static_cast<int>(bad.size()), wrong_pass = wrong_now;
+      y = y_before;
+      Sub sh = s;
+      sh.anchors.clear();
+      harmonic_restart(sh, y, cols, t, x0);
+      const PassResult pr3 = run_pass(sh, y, cols, t, x0, 0.5 * mean_edge, opt);
+      pr.outer += pr3.outer;
+      pr.lbfgs += pr3.lbfgs;
+      x = t * y + x0;
+      bad = non_positive_faces(mesh, x);
+      wrong_now = wrong_angle_sums(mesh, x);
+      const bool better = wrong_now <= wrong && (wrong_pass > wrong || static_cast<int>(bad.size()) < bad_pass);
+      if (better) {
+        restarted = true;
+      } else {
+        y = y_pass;
+        x = t * y + x0;
+        bad = non_positive_faces(mesh, x);
+        wrong_now = wrong_pass;
+      }
+    }
+    bool undone = false;
+    // never hand back more folds, or more vertices with a wrong winding, than the pass started with
+    if (bad.size() > bad_before || wrong_now > wrong) {
       y = y_before;
       x = t * y + x0;
       bad = non_positive_faces(mesh, x);
+      undone = true;
+    } else {
+      wrong = wrong_now;
     }
     UntanglePass pass;
     pass.region = k < 0 ? "global" : "ring " + std::to_string(k);
     pass.free_variables = static_cast<int>(cols.size());
     pass.active_faces = static_cast<int>(s.faces.size());
     pass.flips_after = static_cast<int>(bad.size());
+    pass.wrong_angle_sums_after = wrong;
+    pass.undone = undone;
+    pass.winding_retries = retries;
+    pass.harmonic_restart = restarted;
     pass.outer_iterations = pr.outer;
     pass.lbfgs_iterations = pr.lbfgs;
     rep.passes.push_back(pass);
   }
   rep.flips_after = static_cast<int>(bad.size());
+  rep.wrong_angle_sums_after = wrong;
   rep.stuck_faces = count_stuck();
   rep.locked_faces = count_locked();
   rep.min_det_after = all_min_det();

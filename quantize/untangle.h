@@ -18,6 +18,11 @@ struct UntangleMesh {
   std::vector<Eigen::Matrix2d> ref_inverse;  // per face: inverse of the reference edge matrix [r1-r0, r2-r0]
   std::vector<double> ref_area;              // per face: reference area (energy weight), > 0
   int num_points = 0;
+  // Optional angle-sum guard (angle_sums.h): corner 3f+c belongs to vertex corner_vertex[3f+c], whose
+  // uv angle sum must end at vertex_expected_sum[v]. A pass that leaves more fold-free vertices with a
+  // wrong sum than it started with (the untangler moved a 2 pi winding between vertices) is undone.
+  std::vector<int> corner_vertex;
+  std::vector<double> vertex_expected_sum;
 };
 
 // Reference = the given positive triangles; non-positive or degenerate ones get an equilateral-ish
@@ -38,6 +43,9 @@ struct UntangleOptions {
   double stop_relative_energy = 1e-5;  // stop when untangled and the energy decreases less than this
   std::vector<int> rings = {2, 4, 8};  // local passes: k-rings of the folded faces, then global
   bool global_pass = true;
+  bool harmonic_restart = true;    // a pass that leaves folds or moves a winding is rerun from a Tutte
+                                   // re-embedding of its region (uniform weights, rest fixed)
+  int max_winding_retries = 4;     // angle-sum guard: reruns of a pass with the over-wound vertices pinned
 };
 
 struct UntanglePass {
@@ -45,6 +53,10 @@ struct UntanglePass {
   int free_variables = 0;       // reduced variables that moved
   int active_faces = 0;         // faces whose energy was evaluated
   int flips_after = 0;
+  int wrong_angle_sums_after = 0;  // fold-free vertices whose angle sum is off (guard only)
+  bool undone = false;             // the pass added folds or wrong angle sums and was undone
+  int winding_retries = 0;         // reruns with over-wound vertices pinned (angle-sum guard)
+  bool harmonic_restart = false;   // the kept result started from a Tutte re-embedding of the region
   int outer_iterations = 0;
   int lbfgs_iterations = 0;
 };
@@ -54,6 +66,7 @@ struct UntangleReport {
   int flips_after = 0;
   int stuck_faces = 0;   // non-positive faces all of whose points are fully determined (no freedom)
   int locked_faces = 0;  // non-positive faces no move of their own variables makes positive (incl. stuck)
+  int wrong_angle_sums_before = 0, wrong_angle_sums_after = 0;  // guard: fold-free vertices off their sum
   double min_det_before = 0.0, min_det_after = 0.0;  // min det J (reference-normalized)
   std::vector<UntanglePass> passes;
   double seconds = 0.0;

@@ -152,7 +152,8 @@ TEST(QuantizeGreedy, CloseConesGrowTheScaleOrFailCleanly) {
   EXPECT_GT(r.report.scale_steps, 0);
   EXPECT_FALSE(r.report.attempts.front().valid);
   EXPECT_TRUE(r.report.attempts.back().valid);
-  EXPECT_NEAR(r.report.final_scale, r.report.initial_scale * std::pow(std::sqrt(2.0), r.report.scale_steps), 1e-9);
+  EXPECT_NEAR(r.report.final_scale, r.report.initial_scale * std::pow(o.scale_growth, r.report.scale_steps), 1e-9);
+  EXPECT_NEAR(o.scale_growth, std::pow(2.0, 0.25), 1e-15);  // quads x sqrt(2) per step
   EXPECT_GT(r.report.expected_quads, 10);
   // with too few steps allowed it must fail with a clear error, never return an invalid map
   o.max_scale_steps = 1;

@@ -50,6 +50,17 @@ int count_non_positive(const DiskProblem& d, const Eigen::VectorXd& x) {
   return n;
 }
 
+std::vector<double> angle_sums_of(const DiskProblem& d, const Eigen::VectorXd& x) {
+  std::vector<double> sum(d.mesh.num_vertices(), 0.0);
+  for (const auto& t : d.faces)
+    for (int c = 0; c < 3; ++c) {
+      const Vector2d p0 = x.segment<2>(2 * t[c]);
+      const Vector2d e1 = x.segment<2>(2 * t[(c + 1) % 3]) - p0, e2 = x.segment<2>(2 * t[(c + 2) % 3]) - p0;
+      sum[t[c]] += std::atan2(e1.x() * e2.y() - e1.y() * e2.x(), e1.dot(e2));
+    }
+  return sum;
+}
+
 // Boundary fixed; interior points randomly displaced by `amplitude` (in disk radii); with
 // `aligned_pairs` some interior pairs share their u coordinate (a linear constraint like alignment).
 void run_random_tangle(unsigned seed, int rings, double amplitude, int aligned_pairs, int* flips_before) {
@@ -76,9 +87,24 @@ void run_random_tangle(unsigned seed, int rings, double amplitude, int aligned_p
   std::uniform_real_distribution<double> u(-amplitude, amplitude);
   Eigen::VectorXd y(t.cols());
   for (int i = 0; i < y.size(); ++i) y[i] = u(rng);  // random tangle of the free variables
-  const UntangleMesh um = make_untangle_mesh(d.faces, np, d.reference);
+  UntangleMesh um = make_untangle_mesh(d.faces, np, d.reference);
+  // Angle-sum guard: every vertex must end with the angle sum of the flat disk (2 pi inside, the
+  // fixed boundary polygon's angle on the boundary).
+  Eigen::VectorXd xref(2 * np);
+  for (int v = 0; v < np; ++v) xref.segment<2>(2 * v) = d.mesh.vertices.row(v).head<2>().transpose();
+  um.corner_vertex.resize(3 * d.faces.size());
+  for (size_t f = 0; f < d.faces.size(); ++f)
+    for (int c = 0; c < 3; ++c) um.corner_vertex[3 * f + c] = d.faces[f][c];
+  um.vertex_expected_sum = angle_sums_of(d, xref);
   *flips_before = count_non_positive(d, t * y + x0);
   const UntangleReport rep = untangle(um, t, x0, y, {});
+  EXPECT_EQ(rep.wrong_angle_sums_after, 0) << rep.summary();
+  {
+    const std::vector<double> sums = angle_sums_of(d, t * y + x0);
+    double worst = 0.0;
+    for (int v = 0; v < np; ++v) worst = std::max(worst, std::abs(sums[v] - um.vertex_expected_sum[v]));
+    EXPECT_LT(worst, 1e-9) << "every vertex keeps its flat-disk angle sum";
+  }
   const Eigen::VectorXd x = t * y + x0;
   EXPECT_EQ(rep.flips_before, *flips_before);
   EXPECT_EQ(count_non_positive(d, x), 0) << rep.summary();
