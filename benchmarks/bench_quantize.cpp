@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "benchmarks/census_io.h"
 #include "core/geometry.h"
 #include "core/halfedge.h"
 #include "core/mesh.h"
@@ -26,14 +27,7 @@ namespace {
 
 using namespace rsp;
 
-bool read_vec(std::ifstream& in, std::vector<double>& v, size_t expected) {
-  long n = 0;
-  in.read(reinterpret_cast<char*>(&n), sizeof n);
-  if (!in || n != static_cast<long>(expected)) return false;
-  v.resize(n);
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
-  return static_cast<bool>(in);
-}
+using bench::read_vec;
 
 // Seamless map of a shared mesh after integrate (nullptr when missing or rsp fails).
 const quantize::SeamlessMap* seamless_map(const std::string& rel) {

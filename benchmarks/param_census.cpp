@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "benchmarks/census_io.h"
 #include "benchmarks/census_meshes.h"
 #include "core/geometry.h"
 #include "core/halfedge.h"
@@ -44,19 +45,8 @@ std::string g_save, g_load;
 bool g_detail = false;
 stages::IntegrateOptions g_integrate;
 
-void write_vec(std::ofstream& out, const std::vector<double>& v) {
-  const long n = static_cast<long>(v.size());
-  out.write(reinterpret_cast<const char*>(&n), sizeof n);
-  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
-}
-bool read_vec(std::ifstream& in, std::vector<double>& v, size_t expected) {
-  long n = 0;
-  in.read(reinterpret_cast<char*>(&n), sizeof n);
-  if (!in || n != static_cast<long>(expected)) return false;
-  v.resize(n);
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
-  return static_cast<bool>(in);
-}
+using bench::read_vec;
+using bench::write_vec;
 
 // Flipped triangles by neighbourhood: touching a cone, a cut edge, a constrained edge, a clamped
 // (non-Delaunay) edge weight.

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "benchmarks/census_io.h"
 #include "benchmarks/census_meshes.h"
 #include "core/exact_predicates.h"
 #include "core/geometry.h"
@@ -57,19 +58,8 @@ std::vector<double> g_targets = {1000, 4000, 16000};
 const std::set<std::string> kKnownRspFailures = {"M9.obj", "S22.obj", "S26.obj", "S7.obj",
                                                  "S9.obj", "S25.obj", "mambo_S1_evocube.obj"};
 
-void write_vec(std::ofstream& out, const std::vector<double>& v) {
-  const long n = static_cast<long>(v.size());
-  out.write(reinterpret_cast<const char*>(&n), sizeof n);
-  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
-}
-bool read_vec(std::ifstream& in, std::vector<double>& v, size_t expected) {
-  long n = 0;
-  in.read(reinterpret_cast<char*>(&n), sizeof n);
-  if (!in || n != static_cast<long>(expected)) return false;
-  v.resize(n);
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(double)));
-  return static_cast<bool>(in);
-}
+using bench::read_vec;
+using bench::write_vec;
 
 std::string one_line(std::string s, size_t max_len = 160) {
   std::replace(s.begin(), s.end(), '\n', ' ');

@@ -1,31 +1,18 @@
 #include "extract/quad_metrics.h"
 
-#include <CGAL/AABB_segment_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
 #include "core/error.h"
 #include "core/halfedge.h"
+#include "extract/aabb_types.h"
 
 namespace rsp::extract {
 namespace {
 
-using K = CGAL::Simple_cartesian<double>;
-using Point = K::Point_3;
-using Triangle = K::Triangle_3;
-using Segment = K::Segment_3;
-using TriIt = std::vector<Triangle>::const_iterator;
-using SegIt = std::vector<Segment>::const_iterator;
-using TriTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, TriIt>>>;
-using SegTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_segment_primitive<K, SegIt>>>;
+using namespace aabb;  // K, Point, Triangle, Segment, TriTree, SegTree, to_point (aabb_types.h)
 
-Point to_point(const Eigen::Vector3d& p) { return Point(p.x(), p.y(), p.z()); }
 
 struct OneSided {
   double max = 0.0, mean = 0.0;

@@ -1,11 +1,5 @@
 #include "extract/smooth.h"
 
-#include <CGAL/AABB_segment_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
-
 #include <algorithm>
 #include <functional>
 #include <limits>
@@ -14,22 +8,15 @@
 #include <set>
 
 #include "core/error.h"
+#include "extract/aabb_types.h"
 #include "core/halfedge.h"
 
 namespace rsp::extract {
 namespace {
 
-using K = CGAL::Simple_cartesian<double>;
-using Point = K::Point_3;
-using Triangle = K::Triangle_3;
-using Segment = K::Segment_3;
-using TriIt = std::vector<Triangle>::const_iterator;
-using SegIt = std::vector<Segment>::const_iterator;
-using TriTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, TriIt>>>;
-using SegTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_segment_primitive<K, SegIt>>>;
+using namespace aabb;  // K, Point, Triangle, Segment, TriTree, SegTree, to_point (aabb_types.h)
 using Vec3 = Eigen::Vector3d;
 
-Point to_point(const Vec3& p) { return Point(p.x(), p.y(), p.z()); }
 Vec3 to_vec(const Point& p) { return Vec3(p.x(), p.y(), p.z()); }
 
 Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {

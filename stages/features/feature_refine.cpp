@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/halfedge.h"
+#include "stages/features/feature_sectors.h"
 #include <cmath>
 
 namespace rsp::stages {
@@ -112,38 +113,24 @@ RefineResult refine_for_constraints(const core::Mesh& mesh, const std::vector<Pa
     for (int f = 0; f < t.rows(); ++f)
       for (int c = 0; c < 3; ++c) t(f, c) = tris[f][c];
     const core::HalfedgeMesh topo(t, static_cast<int>(pos.size()));
-    auto corner_angle = [&](int h) {
+    std::vector<double> corner_angle(topo.num_halfedges());
+    for (int h = 0; h < topo.num_halfedges(); ++h) {
       const int f = h / 3, c = h % 3;
       const core::Vec3 a = pos[tris[f][(c + 1) % 3]] - pos[tris[f][c]], b = pos[tris[f][(c + 2) % 3]] - pos[tris[f][c]];
-      return std::atan2(a.cross(b).norm(), a.dot(b));
-    };
-    auto edge_constrained = [&](int h) { return is_constrained(topo.from(h), topo.to(h)); };
-    const double max_angle = wedge_split_angle_deg * M_PI / 180.0;
+      corner_angle[h] = std::atan2(a.cross(b).norm(), a.dot(b));
+    }
+    std::vector<char> edge_constrained(topo.num_edges());
+    for (int e = 0; e < topo.num_edges(); ++e) {
+      const int h = topo.edge_h0(e);
+      edge_constrained[e] = is_constrained(topo.from(h), topo.to(h));
+    }
     std::vector<Pair> wedge_edges;
-    std::vector<int> sector;
-    for (int v = 0; v < topo.num_vertices(); ++v) {
-      if (v >= static_cast<int>(on_curve.size()) || !on_curve[v]) continue;
-      const int* ring = topo.vertex_corners_begin(v);
-      const int deg = static_cast<int>(topo.vertex_corners_end(v) - ring);
-      int start = -1;
-      for (int j = 0; j < deg && start < 0; ++j)
-        if (edge_constrained(ring[j])) start = j;
-      if (start < 0 || (topo.is_boundary_vertex(v) && start != 0)) continue;
-      sector.clear();
-      double alpha = 0.0;
-      for (int s = 0; s < deg; ++s) {
-        const int c = ring[(start + s) % deg];
-        sector.push_back(c);
-        alpha += corner_angle(c);
-        const int hin = core::HalfedgeMesh::prev(c);
-        if (!edge_constrained(hin) && !(topo.is_boundary_vertex(v) && s == deg - 1)) continue;
-        if (edge_constrained(hin) && alpha < max_angle && static_cast<int>(sector.size()) < min_wedge_faces)
-          for (int h : sector) {
-            const int a = topo.to(h), b = topo.opposite_vertex(h);  // edge opposite v
-            if (!is_constrained(a, b)) wedge_edges.push_back(undirected(a, b));
-          }
-        sector.clear();
-        alpha = 0.0;
+    for (const FeatureSector& s : feature_sectors(topo, corner_angle, edge_constrained)) {
+      if (s.angle >= wedge_split_angle_deg * M_PI / 180.0 || static_cast<int>(s.corners.size()) >= min_wedge_faces)
+        continue;
+      for (int h : s.corners) {
+        const int a = topo.to(h), b = topo.opposite_vertex(h);  // edge opposite the sector's vertex
+        if (!is_constrained(a, b)) wedge_edges.push_back(undirected(a, b));
       }
     }
     std::sort(wedge_edges.begin(), wedge_edges.end());

@@ -67,7 +67,7 @@ FrameField compute_frame_field(const FeatureMesh& fm, const FrameFieldOptions& o
       xi = smoothest_cross_field(topo, geom, constrained, co, &crep);
       if (options.round_sector_turns && !constrained.empty()) {
         // Second solve with the sectors whose matched q is clearly off their rounded 3D angle.
-        const std::vector<FeatureSector> sectors = feature_sectors(topo, geom, constrained);
+        const std::vector<FeatureSector> sectors = feature_sectors(topo, geom.corner_angle, constrained);
         rep.num_sectors = static_cast<int>(sectors.size());
         const FrameField probe = build_reference_frame(topo, geom, xi, constrained, options.seed_face);
         co.prescribed.assign(topo.num_faces(), std::numeric_limits<double>::quiet_NaN());

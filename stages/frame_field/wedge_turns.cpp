@@ -4,36 +4,6 @@
 
 namespace rsp::stages {
 
-std::vector<FeatureSector> feature_sectors(const core::HalfedgeMesh& topo, const core::Geometry& geom,
-                                           const std::vector<char>& edge_constrained) {
-  using core::HalfedgeMesh;
-  std::vector<FeatureSector> out;
-  if (edge_constrained.empty()) return out;
-  for (int v = 0; v < topo.num_vertices(); ++v) {
-    const int* ring = topo.vertex_corners_begin(v);
-    const int deg = static_cast<int>(topo.vertex_corners_end(v) - ring);
-    // A boundary ring starts at its outgoing boundary halfedge: walked once from there when that
-    // edge is constrained; otherwise the vertex is skipped (its sectors are not closed).
-    int start = -1;
-    for (int j = 0; j < deg && start < 0; ++j)
-      if (edge_constrained[topo.edge(ring[j])]) start = j;
-    if (start < 0 || (topo.is_boundary_vertex(v) && start != 0)) continue;
-    FeatureSector sector;
-    sector.vertex = v;
-    for (int s = 0; s < deg; ++s) {
-      const int c = ring[(start + s) % deg];
-      sector.corners.push_back(c);
-      sector.angle += geom.corner_angle[c];
-      const int hin = HalfedgeMesh::prev(c);
-      if (!edge_constrained[topo.edge(hin)]) continue;
-      out.push_back(sector);
-      sector.corners.clear();
-      sector.angle = 0.0;
-    }
-  }
-  return out;
-}
-
 int sector_quarter_turns(const core::HalfedgeMesh& topo, const FrameField& field, const FeatureSector& sector) {
   double turn = 0.0;  // R: + if h0 lies in the face before the crossing (RSP_MATH 3.4 ring walk)
   for (size_t j = 0; j + 1 < sector.corners.size(); ++j) {
@@ -67,7 +37,7 @@ WedgeTurnReport add_wedge_turn_targets(const core::HalfedgeMesh& topo, const cor
                                        std::vector<double>& target) {
   WedgeTurnReport rep;
   if (edge_constrained.empty() || max_angle_deg <= 0.0) return rep;
-  for (const FeatureSector& s : feature_sectors(topo, geom, edge_constrained)) {
+  for (const FeatureSector& s : feature_sectors(topo, geom.corner_angle, edge_constrained)) {
     if (s.angle >= max_angle_deg * M_PI / 180.0) continue;
     ++rep.num_narrow_sectors;
     const int written = prescribe_sector_turn(geom, s, 1, target);

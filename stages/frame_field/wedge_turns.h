@@ -16,19 +16,10 @@
 
 #include "core/geometry.h"
 #include "core/halfedge.h"
+#include "stages/features/feature_sectors.h"
 #include "stages/frame_field/frame_field.h"
 
 namespace rsp::stages {
-
-struct FeatureSector {
-  int vertex = -1;
-  std::vector<int> corners;  // ccw, from the corner after the first constrained edge
-  double angle = 0.0;        // 3D angle alpha (radians)
-};
-
-// Closed sectors between two constrained edges (boundary edges count when flagged constrained).
-std::vector<FeatureSector> feature_sectors(const core::HalfedgeMesh& topology, const core::Geometry& geometry,
-                                           const std::vector<char>& edge_constrained);
 
 // Quarter turns q = round((alpha - R) / 90 deg) the matched reference frame gives a sector.
 int sector_quarter_turns(const core::HalfedgeMesh& topology, const FrameField& field, const FeatureSector& sector);

@@ -152,7 +152,7 @@ SectorCensus sector_census(const FeatureMesh& fm, const FrameFieldOptions& optio
   const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
   const FrameField ff = compute_frame_field(fm, options);
   SectorCensus c;
-  const std::vector<FeatureSector> sectors = feature_sectors(topo, geom, fm.edge_constrained);
+  const std::vector<FeatureSector> sectors = feature_sectors(topo, geom.corner_angle, fm.edge_constrained);
   c.sectors = sectors.size();
   for (const FeatureSector& s : sectors) {
     const int q = sector_quarter_turns(topo, ff, s);
