@@ -6,7 +6,9 @@
 //   --save DIR: write the rsp solution (u, v, theta) to DIR/<mesh>.rsp; --load DIR: read it instead of
 //   solving (fast re-runs of cut + integrate); --detail: classify the flipped triangles;
 //   --min-weight W: IntegrateOptions::min_edge_weight; --face-fit: IntegrateEnergy::face_fit;
-//   --no-align: no alignment constraints (diagnosis of flips next to features).
+//   --no-align: no alignment constraints (diagnosis of flips next to features);
+//   --no-reweight: IntegrateOptions::flip_reweight_rounds = 0. Columns lsflip (folds of the plain least-squares map, before flip
+//   reweighting) and everr (relative edge-vector error against the mu's).
 // A stage that throws is reported in the row and the census goes on.
 #include <Eigen/Dense>
 #include <algorithm>
@@ -219,9 +221,10 @@ void census(const std::string& path) {
                                                                           sol.u, sol.v, sol.theta, g_integrate);
     t_int = since(t0);
     const stages::ParamReport r = stages::compute_param_report(topo, geom, field, p, sol.u, sol.v, sol.theta);
-    std::printf("%-12s %6d %5zu %3d%c %6d %5d %7.2f %7.2f %8.1e %8.1e %6.2f %6.2f %7.2f %6.3f %6.3f\n", name.c_str(),
-                topo.num_faces(), field.cones.size() + field.boundary_cones.size(), sol.iterations,
-                sol.converged ? ' ' : '!', r.flipped_triangles, r.degenerate_triangles, r.nonorthogonality_l2_deg,
+    std::printf("%-12s %6d %5zu %3d%c %6d %6d %5d %7.4f %7.2f %7.2f %8.1e %8.1e %6.2f %6.2f %7.2f %6.3f %6.3f\n",
+                name.c_str(), topo.num_faces(), field.cones.size() + field.boundary_cones.size(), sol.iterations,
+                sol.converged ? ' ' : '!', r.flipped_triangles, p.flips_before_reweighting, r.degenerate_triangles,
+                p.edge_vector_error, r.nonorthogonality_l2_deg,
                 r.nonorthogonality_max_deg, r.seam_residual, r.alignment_residual, t_feat, t_field, t_rsp, t_cut,
                 t_int);
     if (g_detail) flip_detail(topo, geom, field, fm.edge_constrained, cut, p);
@@ -244,6 +247,8 @@ int main(int argc, char** argv) {
       g_integrate.min_edge_weight = std::stod(argv[++i]);
     } else if (a == "--no-align") {
       g_integrate.align_constrained = false;
+    } else if (a == "--no-reweight") {
+      g_integrate.flip_reweight_rounds = 0;
     } else if (a == "--face-fit") {
       g_integrate.energy = stages::IntegrateEnergy::face_fit;
     } else if (a == "--detail") {
@@ -256,8 +261,8 @@ int main(int argc, char** argv) {
     const std::string dir = RSP_SHARED_DATA_DIR;
     paths = rsp::bench::default_census_meshes(dir);
   }
-  std::printf("%-12s %6s %5s %4s %6s %5s %7s %7s %8s %8s %6s %6s %7s %6s %6s\n", "mesh", "faces", "cones", "its",
-              "flips", "degen", "orth_l2", "orthmax", "seam", "align", "t_feat", "t_fld", "t_rsp", "t_cut", "t_int");
+  std::printf("%-12s %6s %5s %4s %6s %6s %5s %7s %7s %7s %8s %8s %6s %6s %7s %6s %6s\n", "mesh", "faces", "cones",
+              "its", "flips", "lsflip", "degen", "everr", "orth_l2", "orthmax", "seam", "align", "t_feat", "t_fld", "t_rsp", "t_cut", "t_int");
   for (const std::string& p : paths) census(p);
   return 0;
 }

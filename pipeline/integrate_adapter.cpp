@@ -24,6 +24,10 @@ stages::IntegrateOptions IntegrateStageOptions::to_integrate_options() const {
   o.fill_limit = core::FillLimit{fill_max_terms, fill_max_fill};
   o.retry_fill_limit = core::FillLimit{retry_fill_max_terms, retry_fill_max_fill};
   o.schur_max_rows = schur_max_rows;
+  o.flip_reweight_rounds = flip_reweight_rounds;
+  o.flip_reweight_factor = flip_reweight_factor;
+  o.flip_reweight_min_weight = flip_reweight_min_weight;
+  o.flip_reweight_rings = flip_reweight_rings;
   return o;
 }
 
@@ -49,6 +53,18 @@ const OptionTable<IntegrateStageOptions>& integrate_options_table() {
           .integer<int>("schur_max_rows", &O::schur_max_rows,
                         "More deferred constraint rows than this: KKT (LU) instead of the Schur complement.",
                         Range::at_least(0))
+          .integer<int>("flip_reweight_rounds", &O::flip_reweight_rounds,
+                        "Folded triangles after the least-squares solve: up to this many re-solves with the faces "
+                        "around each fold weighted up (0 = off).",
+                        Range::at_least(0))
+          .number("flip_reweight_factor", &O::flip_reweight_factor,
+                  "Flip reweighting: weight factor per round on the faces around a fold.", Range::at_least(1.0))
+          .number("flip_reweight_min_weight", &O::flip_reweight_min_weight,
+                  "Flip reweighting: edge weight floor on those faces (controls obtuse slivers, whose long edge has "
+                  "a negative cotan weight).",
+                  Range::at_least(0.0))
+          .integer<int>("flip_reweight_rings", &O::flip_reweight_rings,
+                        "Flip reweighting: rings of faces (sharing a vertex) around each fold.", Range::at_least(0))
           .boolean("write_debug_obj", &O::write_debug_obj,
                    "Also store parameterization.obj (v in user units, vt per corner, f v/vt, constrained edges "
                    "as l lines) in the cache entry; its path is printed.");
@@ -77,7 +93,7 @@ void register_integrate_stage(StageRegistry& registry) {
   registry.add_codec(integrate_artifact_codec());
   StageDef s;
   s.name = "integrate";
-  s.version = 1;
+  s.version = 2;  // 2: flip reweighting
   s.options = &integrate_options_table();
   s.inputs = {"features", "frame_field", "rsp", "cut"};
   s.output = kIntegrateArtifactType;
@@ -107,6 +123,8 @@ void register_integrate_stage(StageRegistry& registry) {
     ctx.summary["num_deferred_rows"] = p.num_deferred_rows;
     ctx.summary["num_refinement_steps"] = p.num_refinement_steps;
     ctx.summary["num_clamped_weights"] = p.num_clamped_weights;
+    ctx.summary["flips_before_reweighting"] = p.flips_before_reweighting;
+    ctx.summary["flip_reweight_rounds"] = p.flip_reweight_rounds;
     ctx.summary["reduced_nonzeros"] = p.reduced_nonzeros;
     ctx.summary["report_file"] = kParamReportFile;
     if (options.write_debug_obj) {

@@ -16,6 +16,10 @@ struct IntegrateStageOptions {
   int retry_fill_max_terms = stages::IntegrateOptions{}.retry_fill_limit.max_terms;
   long retry_fill_max_fill = stages::IntegrateOptions{}.retry_fill_limit.max_fill;
   int schur_max_rows = stages::IntegrateOptions{}.schur_max_rows;
+  int flip_reweight_rounds = stages::IntegrateOptions{}.flip_reweight_rounds;
+  double flip_reweight_factor = stages::IntegrateOptions{}.flip_reweight_factor;
+  double flip_reweight_min_weight = stages::IntegrateOptions{}.flip_reweight_min_weight;
+  int flip_reweight_rings = stages::IntegrateOptions{}.flip_reweight_rings;
   bool write_debug_obj = false;  // also store parameterization.obj (vt per corner) in the cache entry
 
   stages::IntegrateOptions to_integrate_options() const;

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 
 #include "core/error.h"
+#include "core/exact_predicates.h"
 #include "core/log.h"
 #include "core/sparse_solver.h"
 #include "core/variable_reducer.h"
@@ -271,8 +272,6 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
   if (negative > 0)
     core::log_warn("integrate: " + std::to_string(negative) + " negative cotan edge weights (non-Delaunay mesh) " +
                    "clamped to " + std::to_string(options.min_edge_weight));
-  // Reduced energy M y = b assembled per halfedge: with x = T y + x0, edge q-component
-  // d = (T_b - T_a) y + (x0_b - x0_a), contributing w r r^T to M and w r (mu - d0) to b.
   Eigen::SparseMatrix<double, Eigen::RowMajor> tmat;
   Eigen::VectorXd x0;
   {
@@ -285,37 +284,6 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
   for (int i = 0; i < tmat.outerSize(); ++i)
     out.max_expression_terms =
         std::max(out.max_expression_terms, static_cast<int>(tmat.outerIndexPtr()[i + 1] - tmat.outerIndexPtr()[i]));
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(nfree);
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(8 * nh);
-  Terms r;
-  for (int h = 0; h < nh; ++h) {
-    const int ca = cut.corner_copy[h], cb = cut.corner_copy[HalfedgeMesh::next(h)];
-    for (int q = 0; q < 2; ++q) {
-      const int ia = 2 * ca + q, ib = 2 * cb + q;
-      r.clear();
-      for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(tmat, ib); it; ++it)
-        r.emplace_back(static_cast<int>(it.col()), it.value());
-      for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(tmat, ia); it; ++it) {
-        auto f = std::find_if(r.begin(), r.end(), [&](const auto& t) { return t.first == it.col(); });
-        if (f != r.end())
-          f->second -= it.value();
-        else
-          r.emplace_back(static_cast<int>(it.col()), -it.value());
-      }
-      const double g = w[h] * (target[h][q] - (x0[ib] - x0[ia]));
-      for (const auto& ti : r) {
-        if (ti.second == 0) continue;
-        b[ti.first] += g * ti.second;
-        for (const auto& tj : r)
-          if (tj.second != 0) trip.emplace_back(ti.first, tj.first, w[h] * ti.second * tj.second);
-      }
-    }
-  }
-  core::SparseMatrix m(nfree, nfree);
-  m.setFromTriplets(trip.begin(), trip.end());
-  m.makeCompressed();
-  out.reduced_nonzeros = static_cast<long>(m.nonZeros());
 
   // Deferred rows in the free variables: D y = e.
   std::vector<int> column(nvar, -1);
@@ -343,12 +311,108 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
   out.num_deferred_rows = nd;
   core::SparseMatrix dmat(nd, nfree);
   dmat.setFromTriplets(dtrip.begin(), dtrip.end());
-  ConstrainedSolveStats stats;
-  const Eigen::VectorXd y =
-      solve_constrained_spd(m, b, dmat, Eigen::Map<const Eigen::VectorXd>(dvals.data(), nd), &stats,
-                            options.schur_max_rows);
-  out.num_refinement_steps = stats.refinement_steps;
-  const Eigen::VectorXd x = tmat * y + x0;
+
+  // Reduced energy M y = b assembled per halfedge: with x = T y + x0, edge q-component
+  // d = (T_b - T_a) y + (x0_b - x0_a), contributing w r r^T to M and w r (mu - d0) to b; every
+  // halfedge of face f is weighted by face_scale[f] * max(w, face_floor[f]) (1 and 0 except in flip
+  // reweighting, below).
+  auto solve_energy = [&](const std::vector<double>& face_scale,
+                          const std::vector<double>& face_floor) -> Eigen::VectorXd {
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(nfree);
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(8 * nh);
+    Terms r;
+    for (int h = 0; h < nh; ++h) {
+      const int ca = cut.corner_copy[h], cb = cut.corner_copy[HalfedgeMesh::next(h)];
+      const int fh = HalfedgeMesh::face(h);
+      const double wh = std::max(w[h], face_floor[fh]) * face_scale[fh];
+      for (int q = 0; q < 2; ++q) {
+        const int ia = 2 * ca + q, ib = 2 * cb + q;
+        r.clear();
+        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(tmat, ib); it; ++it)
+          r.emplace_back(static_cast<int>(it.col()), it.value());
+        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(tmat, ia); it; ++it) {
+          auto f = std::find_if(r.begin(), r.end(), [&](const auto& t) { return t.first == it.col(); });
+          if (f != r.end())
+            f->second -= it.value();
+          else
+            r.emplace_back(static_cast<int>(it.col()), -it.value());
+        }
+        const double g = wh * (target[h][q] - (x0[ib] - x0[ia]));
+        for (const auto& ti : r) {
+          if (ti.second == 0) continue;
+          b[ti.first] += g * ti.second;
+          for (const auto& tj : r)
+            if (tj.second != 0) trip.emplace_back(ti.first, tj.first, wh * ti.second * tj.second);
+        }
+      }
+    }
+    core::SparseMatrix m(nfree, nfree);
+    m.setFromTriplets(trip.begin(), trip.end());
+    m.makeCompressed();
+    out.reduced_nonzeros = static_cast<long>(m.nonZeros());
+    ConstrainedSolveStats stats;
+    const Eigen::VectorXd y =
+        solve_constrained_spd(m, b, dmat, Eigen::Map<const Eigen::VectorXd>(dvals.data(), nd), &stats,
+                              options.schur_max_rows);
+    out.num_refinement_steps = stats.refinement_steps;
+    return tmat * y + x0;
+  };
+  // Exact uv orientation of each face for a solution x (copies first, 2 per copy).
+  auto flipped_faces = [&](const Eigen::VectorXd& xs) {
+    std::vector<int> flipped;
+    for (int f = 0; f < nf; ++f) {
+      Eigen::Vector2d q[3];
+      for (int k = 0; k < 3; ++k) {
+        const int c = cut.corner_copy[3 * f + k];
+        q[k] = Eigen::Vector2d(xs[2 * c], xs[2 * c + 1]);
+      }
+      if (core::orient2d_sign(q[0], q[1], q[2]) < 0) flipped.push_back(f);
+    }
+    return flipped;
+  };
+  // Flip reweighting: the least-squares map can fold a few triangles where the mu's are far from
+  // closing (at cones: the cone's extra angle lands on one triangle of its ring, fandisk vertex 5096).
+  // Up-weighting the faces around each fold (all faces sharing a vertex with it, flip_reweight_rings
+  // rings) makes the map follow the local targets there; the rest of the map moves little. The
+  // edge weights of those faces are also raised to at least flip_reweight_min_weight (about the cotan
+  // weight of an equilateral triangle): an obtuse sliver's long edge has a negative, clamped weight,
+  // which leaves the sliver's shape uncontrolled by the energy (S9, S26). Rounds stop when no fold is
+  // left; the solution with the fewest folds is kept.
+  std::vector<double> face_scale(nf, 1.0), face_floor(nf, 0.0);
+  Eigen::VectorXd x = solve_energy(face_scale, face_floor);
+  std::vector<int> flipped = flipped_faces(x);
+  out.flips_before_reweighting = static_cast<int>(flipped.size());
+  for (int round = 0; round < options.flip_reweight_rounds && !flipped.empty(); ++round) {
+    std::vector<char> mark(nf, 0);
+    std::vector<int> frontier = flipped;
+    for (int f : frontier) mark[f] = 1;
+    for (int ring = 0; ring < options.flip_reweight_rings; ++ring) {
+      std::vector<int> next;
+      for (int f : frontier)
+        for (int k = 0; k < 3; ++k) {
+          const int vtx = topo.from(3 * f + k);
+          for (const int* c = topo.vertex_corners_begin(vtx); c != topo.vertex_corners_end(vtx); ++c) {
+            const int g = *c / 3;
+            if (!mark[g]) mark[g] = 1, next.push_back(g);
+          }
+        }
+      frontier.swap(next);
+    }
+    for (int f = 0; f < nf; ++f)
+      if (mark[f]) face_scale[f] *= options.flip_reweight_factor, face_floor[f] = options.flip_reweight_min_weight;
+    Eigen::VectorXd xr = solve_energy(face_scale, face_floor);
+    std::vector<int> fr = flipped_faces(xr);
+    ++out.flip_reweight_rounds;
+    if (fr.size() <= flipped.size()) {
+      x.swap(xr);
+      flipped.swap(fr);
+    }
+  }
+  if (out.flip_reweight_rounds > 0)
+    core::log_info("integrate: " + std::to_string(out.flips_before_reweighting) + " folded triangle(s) in the "
+                   "least-squares map, " + std::to_string(flipped.size()) + " after " +
+                   std::to_string(out.flip_reweight_rounds) + " reweighting round(s)");
 
   out.copy_uv.resize(nc);
   for (int c = 0; c < nc; ++c) out.copy_uv[c] = Eigen::Vector2d(x[2 * c], x[2 * c + 1]);

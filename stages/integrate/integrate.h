@@ -46,7 +46,13 @@ struct IntegrateOptions {
   core::FillLimit fill_limit{16, 4096};
   core::FillLimit retry_fill_limit{256, 1 << 18};
   int schur_max_rows = 160;             // more deferred rows: KKT (general LU) instead of Schur complement
-  IntegrateEnergy energy = IntegrateEnergy::halfedge_cotan;  // (last: aggregate initializers in tests)
+  IntegrateEnergy energy = IntegrateEnergy::halfedge_cotan;  // (aggregate initializers in tests end here)
+  // Flip reweighting (integrate.cpp): rounds, weight factor, edge weight floor and rings of faces
+  // around each fold.
+  int flip_reweight_rounds = 6;
+  double flip_reweight_factor = 4.0;
+  double flip_reweight_min_weight = 0.3;
+  int flip_reweight_rings = 1;
 };
 
 struct Parameterization {
@@ -81,6 +87,8 @@ struct Parameterization {
   long reduction_nonzeros = 0;              // nonzeros of T (x = T y + x0)
   int max_expression_terms = 0;             // longest row of T (terms of one eliminated variable)
   int num_clamped_weights = 0;
+  int flips_before_reweighting = 0;        // folded triangles of the plain least-squares map
+  int flip_reweight_rounds = 0;             // reweighted solves done
   int num_negative_weights = 0;             // halfedges with cot(opposite) < 0 (obtuse triangles)
   // Vertices with a sector between two consecutive constrained edges whose target uv angle (from mu,
   // rounded to quarter turns) contradicts the two edges' alignment axes, or is below 45 deg (then

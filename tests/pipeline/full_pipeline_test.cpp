@@ -357,6 +357,10 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   EXPECT_EQ(io.fill_limit.max_fill, id.fill_limit.max_fill);
   EXPECT_EQ(io.retry_fill_limit.max_fill, id.retry_fill_limit.max_fill);
   EXPECT_EQ(io.min_edge_weight, id.min_edge_weight);
+  EXPECT_EQ(io.flip_reweight_rounds, id.flip_reweight_rounds);
+  EXPECT_EQ(io.flip_reweight_factor, id.flip_reweight_factor);
+  EXPECT_EQ(io.flip_reweight_min_weight, id.flip_reweight_min_weight);
+  EXPECT_EQ(io.flip_reweight_rings, id.flip_reweight_rings);
   // quantize: the target is not an option (it is the config's "target").
   EXPECT_FALSE(c.stage_options("quantize").contains("target_faces"));
   EXPECT_FALSE(c.stage_options("quantize").contains("target_edge_length"));

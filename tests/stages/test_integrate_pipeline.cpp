@@ -192,7 +192,7 @@ TEST(IntegratePipeline, SpotFullChainHasNoFlips) {
 // (recorded bound, the goal is 0): a triangle at a -1/4 cone in a flat region (index -1/4, uv angle
 // sum 450 deg, one corner would need 256 deg), present before the wedge change too; the quantize
 // untangler removes it.
-TEST(IntegratePipeline, FandiskHasNoCollapsedSectorAndAtMostOneFlip) {
+TEST(IntegratePipeline, FandiskHasNoCollapsedSectorAndNoFlip) {
   const std::string path = std::string(RSP_SHARED_DATA_DIR) + "/fandisk.obj";
   if (!std::ifstream(path)) GTEST_SKIP() << "shared mesh missing: " << path;
   const DefaultChain chain(core::read_mesh(path));
@@ -207,23 +207,36 @@ TEST(IntegratePipeline, FandiskHasNoCollapsedSectorAndAtMostOneFlip) {
   const Parameterization p = integrate_parameterization(topo, geom, field, fm.edge_constrained, cut, sol.u, sol.v,
                                                         sol.theta);
   const ParamReport r = compute_param_report(topo, geom, field, p, sol.u, sol.v, sol.theta);
-  std::printf("  fandisk: flips %d, degenerate %d, reported sectors %zu, non-orth l2 %.2f deg, seam %.1e, align %.1e\n",
-              r.flipped_triangles, r.degenerate_triangles, p.collapsed_sector_vertices.size(),
-              r.nonorthogonality_l2_deg, p.seam_residual, p.alignment_residual);
+  std::printf("  fandisk: flips %d (plain least squares %d, %d reweighting rounds), degenerate %d, reported "
+              "sectors %zu, non-orth l2 %.2f deg, seam %.1e, align %.1e\n",
+              r.flipped_triangles, p.flips_before_reweighting, p.flip_reweight_rounds, r.degenerate_triangles,
+              p.collapsed_sector_vertices.size(), r.nonorthogonality_l2_deg, p.seam_residual, p.alignment_residual);
   EXPECT_TRUE(p.collapsed_sector_vertices.empty());
-  EXPECT_LE(r.flipped_triangles, 1);  // recorded bound (measured 1); the goal is 0
-  // The remaining flip touches a cone (not a feature wedge).
-  const std::vector<int> orient = uv_orientations(p, topo.num_faces());
+  EXPECT_EQ(r.flipped_triangles, 0);
+  EXPECT_EQ(r.degenerate_triangles, 0);
+  EXPECT_LE(p.seam_residual, 1e-12);
+  EXPECT_LE(p.alignment_residual, 1e-12);
+  EXPECT_LT(r.nonorthogonality_l2_deg, 5.0);  // measured 4.10 deg (4.45 before the wedge turn)
+
+  // Without reweighting the plain least-squares map folds only at cones (measured: 1 triangle at the
+  // -1/4 cone 5096, whose ring carries the cone's extra 90 deg on one corner), and the report counts it.
+  IntegrateOptions plain;
+  plain.flip_reweight_rounds = 0;
+  const Parameterization q = integrate_parameterization(topo, geom, field, fm.edge_constrained, cut, sol.u, sol.v,
+                                                        sol.theta, plain);
+  const std::vector<int> orient = uv_orientations(q, topo.num_faces());
+  int plain_flips = 0;
   for (int f = 0; f < topo.num_faces(); ++f) {
     if (orient[f] >= 0) continue;
+    ++plain_flips;
     bool at_cone = false;
     for (int k = 0; k < 3; ++k) at_cone |= field.vertex_index[topo.from(3 * f + k)] != 0.0;
     EXPECT_TRUE(at_cone) << "flipped face " << f << " does not touch a cone";
   }
-  EXPECT_EQ(r.degenerate_triangles, 0);
-  EXPECT_LE(p.seam_residual, 1e-12);
-  EXPECT_LE(p.alignment_residual, 1e-12);
-  EXPECT_LT(r.nonorthogonality_l2_deg, 5.0);  // measured 4.09 deg (4.45 before the wedge turn)
+  EXPECT_EQ(q.flip_reweight_rounds, 0);
+  EXPECT_EQ(q.flips_before_reweighting, plain_flips);
+  EXPECT_EQ(p.flips_before_reweighting, plain_flips);  // same first solve
+  EXPECT_LE(plain_flips, 1);  // recorded bound of the plain solve (measured 1)
 }
 
 }  // namespace
