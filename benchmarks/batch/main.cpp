@@ -40,9 +40,10 @@ const char* kUsage =
     "                [--time-limit S] [--set KEY=VALUE]... [--rsp-remesh PATH]\n"
     "      whole-pipeline speed at several triangle counts (DIR/speed.{md,json})\n"
     "  rsp-bench resample MESH OUT.obj --triangles N\n"
-    "  rsp-bench merge OUT_DIR SUMMARY.json...\n"
-    "      one summary from runs over parts of a model set (e.g. run in parallel)\n"
     "      the resampled mesh used by `speed`\n"
+    "  rsp-bench merge OUT_DIR SUMMARY.json...\n"
+    "      one summary from runs over parts of a model set (e.g. run in parallel), or of an ours-only\n"
+    "      (--no-peers) and a peers-only (--no-ours) run; a later (model, tool) row replaces an earlier one\n"
     "exit: 0 done (and gate passed), 1 gate failed, 64 usage, 65 bad input, 66 missing input,\n"
     "      70 internal, 74 I/O, 78 bad config\n";
 

@@ -319,14 +319,19 @@ Summary merge_summaries(const std::vector<Json>& summaries) {
   for (const auto& j : summaries) {
     for (const auto& t : j.value("tools", std::vector<std::string>{}))
       if (std::find(s.tools.begin(), s.tools.end(), t) == s.tools.end()) s.tools.push_back(t);
-    const auto models = j.value("models", std::vector<std::string>{});
-    for (const auto& m : models) {
-      if (std::find(s.models.begin(), s.models.end(), m) != s.models.end())
-        s.rows.erase(std::remove_if(s.rows.begin(), s.rows.end(), [&](const Row& r) { return r.model == m; }), s.rows.end());
+    for (const auto& m : j.value("models", std::vector<std::string>{}))
+      if (std::find(s.models.begin(), s.models.end(), m) == s.models.end()) s.models.push_back(m);
+    // A later part's row for (model, tool) replaces an earlier one; other tools' rows stay, so an
+    // ours-only run (--no-peers) and a peers-only run (--no-ours) merge into one side-by-side table.
+    for (const auto& rj : j.value("rows", Json::array())) {
+      Row r = Row::from_json(rj);
+      auto same = std::find_if(s.rows.begin(), s.rows.end(),
+                               [&](const Row& q) { return q.model == r.model && q.tool == r.tool; });
+      if (same != s.rows.end())
+        *same = std::move(r);
       else
-        s.models.push_back(m);
+        s.rows.push_back(std::move(r));
     }
-    for (const auto& r : j.value("rows", Json::array())) s.rows.push_back(Row::from_json(r));
     for (const auto& n : j.value("notes", std::vector<std::string>{}))
       if (std::find(s.notes.begin(), s.notes.end(), n) == s.notes.end()) s.notes.push_back(n);
   }

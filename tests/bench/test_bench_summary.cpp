@@ -145,6 +145,34 @@ TEST(BenchSummary, MergeOfTwoPartsEqualsTheWhole) {
   EXPECT_EQ(summary_csv(m), summary_csv(whole));
 }
 
+TEST(BenchSummary, MergeCombinesOursOnlyAndPeersOnlyRunsAndLaterRowsReplaceEarlierOnes) {
+  const Summary whole = three_models();
+  Summary ours = whole, peers = whole, rerun = whole;
+  ours.rows.clear();
+  peers.rows.clear();
+  for (const Row& r : whole.rows) (r.tool == kOurs ? ours : peers).rows.push_back(r);
+  ours.tools = {kOurs};
+  finalize(ours);
+  finalize(peers);
+  // A re-run of ours on model C only, now successful.
+  rerun.models = {"C"};
+  rerun.tools = {kOurs};
+  rerun.rows = {*whole.find("A", kOurs)};
+  rerun.rows[0].model = "C";
+  finalize(rerun);
+  const Summary m = merge_summaries({summary_json(ours), summary_json(peers)});
+  EXPECT_EQ(m.models, whole.models);
+  ASSERT_EQ(m.rows.size(), whole.rows.size());
+  EXPECT_EQ(m.aggregates[0].ok, 2);
+  EXPECT_NEAR(m.aggregates[1].mean_of_means, 11.0 / 3.0, 1e-12);
+  const Summary m2 = merge_summaries({summary_json(ours), summary_json(peers), summary_json(rerun)});
+  ASSERT_EQ(m2.rows.size(), whole.rows.size());  // C's row of ours replaced, C's peer row kept
+  ASSERT_NE(m2.find("C", kOurs), nullptr);
+  EXPECT_EQ(m2.find("C", kOurs)->status, whole.find("A", kOurs)->status);
+  EXPECT_NE(m2.find("C", "peer"), nullptr);
+  EXPECT_EQ(m2.aggregates[0].ok, 3);
+}
+
 TEST(BenchGate, PassesUnderThresholdsAndNamesEveryViolation) {
   Summary s = three_models();
   const auto th = parse_gate_thresholds(Json::parse(R"({"models": {"A": {"median": 1.5, "mean": 2.5, "p95": 6, "max": 31},
