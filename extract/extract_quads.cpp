@@ -14,6 +14,8 @@
 #include "extract/exact_predicates.h"
 #include "extract/extraction_state.h"
 #include "extract/fold_repair.h"
+#include "extract/quad_metrics.h"
+#include "extract/untangle_quads.h"
 
 namespace rsp::extract {
 namespace {
@@ -105,6 +107,10 @@ std::string ExtractReport::summary(bool with_rejected_faces) const {
      << num_faces_rejected << ", boundary loops in/out " << boundary_loops_input << "/" << num_output_boundary_loops
      << ", holes " << num_holes << ", chi in/out " << euler_input << "/" << euler_output << ", cones " << num_cones << ", cone valence mismatches "
      << cone_valence_mismatches << "\n";
+  if (num_inverted_quads > 0)
+    os << "extract: inverted quads " << num_inverted_quads << " -> " << num_inverted_quads_after_fix
+       << ", min scaled Jacobian " << min_scaled_jacobian << " -> " << min_scaled_jacobian_after_fix << " ("
+       << fix_vertices_moved << " vertices moved, at most " << fix_max_displacement << ")\n";
   if (with_rejected_faces)
     for (const auto& r : rejected_faces) os << "extract: rejected face " << r << "\n";
   for (const auto& e : errors) os << "extract: error: " << e << "\n";
@@ -315,9 +321,7 @@ ExtractResult extract_impl(const quantize::IntegerGridMap& igm, const ExtractOpt
   return result;
 }
 
-}  // namespace
-
-ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const ExtractOptions& options) {
+ExtractResult extract_connectivity(const quantize::IntegerGridMap& igm, const ExtractOptions& options) {
   if (!options.allow_folds || !options.repair_folds || igm.mesh.num_faces() == 0)
     return extract_impl(igm, options, false, nullptr);
   const core::HalfedgeMesh topo(igm.mesh.triangles, igm.mesh.num_vertices());
@@ -345,6 +349,7 @@ ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const Extra
   std::vector<std::pair<int, int>> owners;
   ExtractResult r = extract_impl(fr.igm, options, false, &owners);
   r.report.num_fold_regions_repaired = static_cast<int>(fr.region_old_faces.size());
+  r.report.fold_repair_sectors = fr.sectors;
   for (const auto& faces : fr.region_old_faces) r.report.num_fold_faces_replaced += static_cast<int>(faces.size());
   // Grid points inside a re-triangulated region: back onto the region's original triangles.
   const core::HalfedgeMesh topo2(fr.igm.mesh.triangles, fr.igm.mesh.num_vertices());
@@ -373,6 +378,44 @@ ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const Extra
       }
     }
     r.mesh.vertices.row(g) = best.transpose();
+  }
+  return r;
+}
+
+}  // namespace
+
+ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const ExtractOptions& options) {
+  ExtractResult r = extract_connectivity(igm, options);
+  ExtractReport& rep = r.report;
+  if (options.fix_inverted_quads) {
+    // Cones and boundary corners (index != 0) stay where the map puts them.
+    std::vector<int> fixed;
+    for (int v = 0; v < igm.mesh.num_vertices(); ++v)
+      if (igm.vertex_index_quarters[v] != 0) fixed.push_back(v);
+    UntangleOptions uo;
+    uo.target = options.fix_inverted_target;
+    const UntangleReport u = untangle_inverted_quads(r.mesh, igm.mesh, igm.edge_feature, fixed, uo);
+    rep.num_inverted_quads = u.inverted_before;
+    rep.num_inverted_quads_after_fix = u.inverted_after;
+    rep.min_scaled_jacobian = u.min_scaled_jacobian_before;
+    rep.min_scaled_jacobian_after_fix = u.min_scaled_jacobian_after;
+    rep.fix_vertices_moved = u.vertices_moved;
+    rep.fix_max_displacement = u.max_displacement;
+    if (u.inverted_before > 0)
+      core::log_info("extract: inverted quads (scaled Jacobian < 0) " + std::to_string(u.inverted_before) + " -> " +
+                     std::to_string(u.inverted_after) + ", min scaled Jacobian " +
+                     std::to_string(u.min_scaled_jacobian_before) + " -> " + std::to_string(u.min_scaled_jacobian_after) +
+                     " (" + std::to_string(u.vertices_moved) + " vertices moved on the surface, at most " +
+                     std::to_string(u.max_displacement) + ")");
+  } else {
+    for (const auto& q : r.mesh.quads) {
+      const double sj = quad_scaled_jacobian(r.mesh.vertices.row(q[0]).transpose(), r.mesh.vertices.row(q[1]).transpose(),
+                                             r.mesh.vertices.row(q[2]).transpose(), r.mesh.vertices.row(q[3]).transpose());
+      rep.min_scaled_jacobian = std::min(rep.min_scaled_jacobian, sj);
+      rep.num_inverted_quads += sj < 0;
+    }
+    rep.num_inverted_quads_after_fix = rep.num_inverted_quads;
+    rep.min_scaled_jacobian_after_fix = rep.min_scaled_jacobian;
   }
   return r;
 }

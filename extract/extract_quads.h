@@ -16,7 +16,11 @@
 // supported only when they touch no grid point. Folds without grid points are traced through
 // (QEx's fold-over rule). When that fails (e.g. a fold covers grid points, which it duplicates),
 // the fold regions are re-triangulated in uv (extract/fold_repair.h), which merges the copies, and
-// the extraction is repeated on the repaired map.
+// the extraction is repeated on the repaired map; regions at cones or across features are cut into
+// sectors first.
+//
+// After extraction, quads whose 3D corners are non-convex (scaled Jacobian < 0, which the map can
+// produce next to cones) are repaired by moving vertices on the surface (extract/untangle_quads.h).
 #pragma once
 #include <string>
 #include <vector>
@@ -38,6 +42,10 @@ struct ExtractOptions {
                                        // re-triangulate the fold regions in uv (extract/fold_repair.h)
                                        // so that grid points duplicated by a fold are merged, and retry
   int fold_repair_rings = 4;           // growth rings tried per fold region
+  bool fix_inverted_quads = true;      // move the vertices of inverted quads (scaled Jacobian < 0) on the
+                                       // surface / their feature curve until they are convex
+                                       // (extract/untangle_quads.h); cones and feature corners stay
+  double fix_inverted_target = 0.2;    // scaled Jacobian the moved vertices' quads are pushed towards
   std::string failure_output_prefix;   // if set and the stage fails: writes <prefix>_partial.obj
                                        // (the accepted quads over all grid vertices; rejected faces
                                        // and holes are listed in the report) and <prefix>_report.txt
@@ -56,6 +64,7 @@ struct ExtractReport {
   int num_traces_through_folds = 0;      // traces that crossed a negative triangle
   int num_fold_regions_repaired = 0;     // fold regions re-triangulated before extraction (0: none)
   int num_fold_faces_replaced = 0;       // input faces inside those regions
+  bool fold_repair_sectors = false;      // the regions were cut into sectors at cones / features
   int num_walks = 0;                     // faces + output boundary loops found by the left-turn rule
   int num_faces_rejected = 0;
   std::vector<std::string> rejected_faces;  // one line per rejected face (grid vertex ids, reason)
@@ -66,6 +75,12 @@ struct ExtractReport {
   int boundary_loops_input = 0;
   int num_cones = 0;                     // interior vertices with index != 0
   int cone_valence_mismatches = 0;
+  // Quads with scaled Jacobian < 0 (quad_metrics.h) as extracted and after the repair
+  // (fix_inverted_quads; equal when it is off).
+  int num_inverted_quads = 0, num_inverted_quads_after_fix = 0;
+  double min_scaled_jacobian = 1.0, min_scaled_jacobian_after_fix = 1.0;
+  int fix_vertices_moved = 0;
+  double fix_max_displacement = 0.0;
   std::vector<std::string> errors;       // why the stage failed (empty on success)
   std::string summary(bool with_rejected_faces = true) const;  // multi-line report, ends with a newline
 };
@@ -76,7 +91,8 @@ struct ExtractResult {
 };
 
 // igm.mesh must be a valid manifold triangle mesh; 3D positions of quad vertices come from
-// barycentric interpolation in the owning simplex (user units of igm.mesh).
+// barycentric interpolation in the owning simplex (user units of igm.mesh), except the vertices
+// moved by fix_inverted_quads (still on igm.mesh).
 // Throws Error(stage_failed) with a specific message when no valid pure quad mesh can be built;
 // Error(bad_input_data) when the map's arrays do not fit its mesh.
 ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const ExtractOptions& options = {});

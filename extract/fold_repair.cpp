@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -66,8 +67,10 @@ bool ear_clip(const std::vector<Eigen::Vector2d>& P, std::vector<std::array<int,
   return true;
 }
 
+// blocked: per edge, edges that must stay (feature edges; in sector mode also the cuts at cones);
+// a region may not contain one in its interior.
 std::string check_region(const quantize::IntegerGridMap& igm, const HalfedgeMesh& topo, const SanitizedMap& map,
-                         Region& R) {
+                         const std::vector<char>& blocked, Region& R) {
   std::set<int> in(R.faces.begin(), R.faces.end());
   // One chart: M[f] maps the seed chart to chart f (composed across interior edges).
   std::map<int, GridTransition> M;
@@ -111,7 +114,9 @@ std::string check_region(const quantize::IntegerGridMap& igm, const HalfedgeMesh
   for (int e : edges) {
     const int h0 = topo.edge_h0(e), h1 = topo.edge_h1(e);
     const bool interior = h1 >= 0 && in.count(HalfedgeMesh::face(h0)) && in.count(HalfedgeMesh::face(h1));
-    if (interior && !igm.edge_feature.empty() && igm.edge_feature[e]) return "feature edge " + std::to_string(e) + " inside";
+    if (interior && blocked[e])
+      return (!igm.edge_feature.empty() && igm.edge_feature[e] ? "feature edge " : "cut edge ") + std::to_string(e) +
+             " inside";
   }
   if (static_cast<int>(vuv.size()) - num_edges + static_cast<int>(R.faces.size()) != 1) return "region is not a disk";
   // Boundary loop.
@@ -176,10 +181,130 @@ Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen:
   return a + ab * (vb * den) + ac * (vc * den);
 }
 
-bool repair_fold_regions(const quantize::IntegerGridMap& igm, const HalfedgeMesh& topo, const SanitizedMap& map,
-                         int max_rings, FoldRepair& result, std::string* why) {
+namespace {
+
+// Signed uv angle of corner h (at from(h), in the chart of face(h)).
+double corner_angle(const SanitizedMap& map, int h) {
+  const Eigen::Vector2d a = map.corner_uv[HalfedgeMesh::next(h)] - map.corner_uv[h];
+  const Eigen::Vector2d b = map.corner_uv[HalfedgeMesh::prev(h)] - map.corner_uv[h];
+  return std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+}
+
+// Cuts at the interior cones of the marked faces (sector mode): k >= 2 paths of mesh edges from
+// each cone to the region boundary, starting at ring edges that split the cone's uv angle
+// (4 - q) pi/2 into k about equal sectors, the first at ring corner `offset`; each path continues
+// along the straightest edge in 3D until it reaches a vertex on the region boundary, on the mesh
+// boundary, on another cut or feature edge, or another cone. Returns false if a path gets stuck.
+bool cut_cones(const quantize::IntegerGridMap& igm, const HalfedgeMesh& topo, const SanitizedMap& map,
+               const std::vector<char>& in_region, int offset, std::vector<char>& blocked, std::string* why) {
+  const int nv = topo.num_vertices();
+  const auto& X = igm.mesh.vertices;
+  auto on_region_boundary = [&](int v) {
+    if (topo.is_boundary_vertex(v)) return true;
+    for (int h : topo.vertex_corners(v))
+      if (!in_region[HalfedgeMesh::face(h)]) return true;
+    return false;
+  };
+  auto negative_star = [&](int v) {
+    int n = 0;
+    for (int h : topo.vertex_corners(v)) n += map.face_orientation[HalfedgeMesh::face(h)] < 0;
+    return n;
+  };
+  std::vector<char> stop(nv, 0);  // vertices on blocked edges (features so far)
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (blocked[e]) stop[topo.from(topo.edge_h0(e))] = stop[topo.to(topo.edge_h0(e))] = 1;
+  std::vector<int> cones;
+  for (int v = 0; v < nv; ++v) {
+    if (igm.vertex_index_quarters[v] == 0 || topo.is_boundary_vertex(v) || on_region_boundary(v)) continue;
+    cones.push_back(v);
+    stop[v] = 1;
+  }
+  for (int c : cones) {
+    const std::vector<int> ring = topo.vertex_corners(c);
+    const int d = static_cast<int>(ring.size());
+    const double total = (4 - igm.vertex_index_quarters[c]) * M_PI / 2;
+    const int k = std::max(2, static_cast<int>(std::ceil(total / M_PI - 1e-9)));
+    if (d < k) {
+      if (why) *why = "cone at vertex " + std::to_string(c) + " has fewer ring edges than sectors";
+      return false;
+    }
+    // Ring corners where the cuts start: the k-subset number `offset` (cyclically) of the ring
+    // corners, subsets ordered by (misplaced end vertices, then sector angle imbalance). A vertex
+    // is misplaced when negative uv triangles are in its star.
+    std::vector<double> at(d + 1, 0.0);  // accumulated angle before ring corner i
+    for (int i = 0; i < d; ++i) at[i + 1] = at[i] + corner_angle(map, ring[i]);
+    std::vector<std::pair<double, std::vector<int>>> subsets;
+    std::vector<int> pick;
+    std::function<void(int)> enumerate = [&](int from) {
+      if (static_cast<int>(pick.size()) == k) {
+        double bad = 0.0, imbalance = 0.0;
+        for (int j = 0; j < k; ++j) {
+          bad += negative_star(topo.to(ring[pick[j]]));
+          const int i0 = pick[j], i1 = pick[(j + 1) % k];
+          double sector = at[i1] - at[i0];
+          if (j == k - 1) sector += total;
+          imbalance = std::max(imbalance, std::abs(sector - total / k));
+        }
+        subsets.push_back({10.0 * bad + imbalance, pick});
+        return;
+      }
+      for (int i = from; i < d && subsets.size() < 4096; ++i) {
+        pick.push_back(i);
+        enumerate(i + 1);
+        pick.pop_back();
+      }
+    };
+    enumerate(0);
+    std::stable_sort(subsets.begin(), subsets.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    const std::vector<int> starts = subsets[offset % subsets.size()].second;
+    for (int st : starts) {
+      std::vector<int> path = {c};
+      int h = ring[st];  // outgoing halfedge c -> first vertex
+      while (true) {
+        const int e = topo.edge(h);
+        if (topo.is_boundary_edge(e) || !in_region[HalfedgeMesh::face(h)] ||
+            !in_region[HalfedgeMesh::face(topo.twin(h))]) {
+          if (why) *why = "cut from cone " + std::to_string(c) + " leaves the region";
+          return false;
+        }
+        blocked[e] = 1;
+        const int w = topo.to(h);
+        path.push_back(w);
+        if (stop[w] || on_region_boundary(w)) break;
+        if (path.size() > 64) {
+          if (why) *why = "cut from cone " + std::to_string(c) + " does not reach the region boundary";
+          return false;
+        }
+        // Straightest continuation in 3D among the outgoing halfedges of w to unvisited vertices.
+        const Eigen::Vector3d dir = (X.row(w) - X.row(path[path.size() - 2])).transpose().normalized();
+        int best = -1;
+        double best_cos = -1e300;
+        for (int g : topo.vertex_corners(w)) {
+          const int x = topo.to(g);
+          if (std::find(path.begin(), path.end(), x) != path.end()) continue;
+          const double cs = (X.row(x) - X.row(w)).normalized().dot(dir.transpose()) - 4.0 * negative_star(x);
+          if (cs > best_cos) best_cos = cs, best = g;
+        }
+        if (best < 0) {
+          if (why) *why = "cut from cone " + std::to_string(c) + " is stuck";
+          return false;
+        }
+        h = best;
+      }
+      for (int v : path) stop[v] = 1;
+    }
+  }
+  return true;
+}
+
+// Finds the fold regions (see fold_repair.h). sectors: also allow interior cones and feature edges
+// in the grown region, split into sectors by cut_cones and the feature edges.
+bool find_regions(const quantize::IntegerGridMap& igm, const HalfedgeMesh& topo, const SanitizedMap& map,
+                  int max_rings, bool sectors, std::vector<char>& in_region, std::vector<char>& blocked,
+                  std::vector<Region>& regions, std::string* why) {
   const int nf = topo.num_faces(), nv = topo.num_vertices();
-  std::vector<char> in_region(nf, 0);
+  in_region.assign(nf, 0);
   auto add_ring = [&]() {
     std::vector<char> vmark(nv, 0);
     for (int f = 0; f < nf; ++f)
@@ -213,52 +338,102 @@ bool repair_fold_regions(const quantize::IntegerGridMap& igm, const HalfedgeMesh
       if (pick >= 0) in_region[pick] = 0;
     }
   };
+  // Sector mode: a cone touched by the marked faces gets its whole star (then it is cut).
+  auto close_cones = [&]() {
+    for (int v = 0; v < nv; ++v) {
+      if (igm.vertex_index_quarters[v] == 0 || topo.is_boundary_vertex(v)) continue;
+      const std::vector<int> ring = topo.vertex_corners(v);
+      bool any = false;
+      for (int h : ring) any = any || in_region[HalfedgeMesh::face(h)];
+      if (any)
+        for (int h : ring) in_region[HalfedgeMesh::face(h)] = 1;
+    }
+  };
+  auto adjust = [&]() {
+    if (sectors) close_cones();
+    else open_cones();
+  };
   for (int f = 0; f < nf; ++f) in_region[f] = map.face_orientation[f] < 0;
   add_ring();
-  open_cones();
-  std::vector<Region> regions;
+  adjust();
   std::string last;
+  const int attempts = sectors ? 24 : 1;
   for (int ring = 1; ring <= max_rings; ++ring) {
-    // Regions: edge-connected components of the marked faces.
-    core::UnionFind uf(nf);
-    for (int f = 0; f < nf; ++f)
-      if (in_region[f])
-        for (int c = 0; c < 3; ++c) {
-          const int t = topo.twin(3 * f + c);
-          if (t >= 0 && in_region[HalfedgeMesh::face(t)]) uf.unite(f, HalfedgeMesh::face(t));
-        }
-    std::map<int, int> id;
-    regions.clear();
-    for (int f = 0; f < nf; ++f) {
-      if (!in_region[f]) continue;
-      const int r = uf.find(f);
-      if (!id.count(r)) {
-        id[r] = static_cast<int>(regions.size());
-        regions.push_back({});
-      }
-      regions[id[r]].faces.push_back(f);
-    }
-    bool all_ok = true;
     std::vector<char> grow(nf, 0);
-    for (Region& R : regions) {
-      const std::string problem = check_region(igm, topo, map, R);
-      if (problem.empty()) continue;
-      all_ok = false;
-      last = "fold region around face " + std::to_string(R.faces[0]) + " (" + std::to_string(R.faces.size()) +
-             " faces): " + problem;
-      for (int f : R.faces) grow[f] = 1;
+    bool all_ok = false;
+    for (int attempt = 0; attempt < attempts && !all_ok; ++attempt) {
+      blocked.assign(topo.num_edges(), 0);
+      for (int e = 0; e < topo.num_edges(); ++e) blocked[e] = !igm.edge_feature.empty() && igm.edge_feature[e];
+      std::string cut_problem;
+      if (sectors && !cut_cones(igm, topo, map, in_region, attempt, blocked, &cut_problem)) {
+        last = cut_problem;
+        continue;
+      }
+      // Regions: components of the marked faces; in sector mode not across blocked edges.
+      core::UnionFind uf(nf);
+      for (int f = 0; f < nf; ++f)
+        if (in_region[f])
+          for (int c = 0; c < 3; ++c) {
+            const int t = topo.twin(3 * f + c);
+            if (t < 0 || !in_region[HalfedgeMesh::face(t)]) continue;
+            if (sectors && blocked[topo.edge(3 * f + c)]) continue;
+            uf.unite(f, HalfedgeMesh::face(t));
+          }
+      std::map<int, int> id;
+      regions.clear();
+      for (int f = 0; f < nf; ++f) {
+        if (!in_region[f]) continue;
+        const int r = uf.find(f);
+        if (!id.count(r)) {
+          id[r] = static_cast<int>(regions.size());
+          regions.push_back({});
+        }
+        regions[id[r]].faces.push_back(f);
+      }
+      all_ok = true;
+      std::fill(grow.begin(), grow.end(), 0);
+      for (Region& R : regions) {
+        const std::string problem = check_region(igm, topo, map, blocked, R);
+        if (problem.empty()) continue;
+        all_ok = false;
+        last = "fold region around face " + std::to_string(R.faces[0]) + " (" + std::to_string(R.faces.size()) +
+               " faces): " + problem;
+        for (int f : R.faces) grow[f] = 1;
+      }
     }
-    if (all_ok) break;
-    if (ring == max_rings) {
-      if (why) *why = last + " after " + std::to_string(max_rings) + " rings";
-      return false;
-    }
+    if (all_ok) return true;
+    if (ring == max_rings) break;
+    bool any_grow = false;
+    for (char g : grow) any_grow = any_grow || g;
+    if (!any_grow) grow = in_region;  // the cuts failed: grow everything
     // Grow only the regions that failed.
     std::vector<char> keep = in_region;
     in_region = grow;
     add_ring();
     for (int f = 0; f < nf; ++f) in_region[f] = in_region[f] || keep[f];
-    open_cones();
+    adjust();
+  }
+  if (why) *why = last + " after " + std::to_string(max_rings) + " rings" + (sectors ? " (sectors at cones)" : "");
+  return false;
+}
+
+}  // namespace
+
+bool repair_fold_regions(const quantize::IntegerGridMap& igm, const HalfedgeMesh& topo, const SanitizedMap& map,
+                         int max_rings, FoldRepair& result, std::string* why) {
+  const int nf = topo.num_faces(), nv = topo.num_vertices();
+  std::vector<char> in_region, blocked;
+  std::vector<Region> regions;
+  std::string why_plain, why_sectors;
+  // First regions that avoid cones and features (one chart each); if that fails, regions split
+  // into sectors at cones and along feature edges (fold_repair.h).
+  result.sectors = false;
+  if (!find_regions(igm, topo, map, max_rings, false, in_region, blocked, regions, &why_plain)) {
+    if (!find_regions(igm, topo, map, max_rings, true, in_region, blocked, regions, &why_sectors)) {
+      if (why) *why = why_plain + "; " + why_sectors;
+      return false;
+    }
+    result.sectors = true;
   }
 
   // Assemble the repaired map.
@@ -311,6 +486,13 @@ bool repair_fold_regions(const quantize::IntegerGridMap& igm, const HalfedgeMesh
       out.corner_uv[3 * f + c] = uvs[f][c];
     }
   const HalfedgeMesh topo2(out.mesh.triangles, nv2);
+  std::map<std::pair<int, int>, int> region_edges;  // old vertex pair -> old edge, edges of region faces
+  for (const Region& R : regions)
+    for (int f : R.faces)
+      for (int c = 0; c < 3; ++c) {
+        const int a = topo.from(3 * f + c), b = topo.to(3 * f + c);
+        region_edges[{std::min(a, b), std::max(a, b)}] = topo.edge(3 * f + c);
+      }
   out.edge_transition.assign(topo2.num_edges(), {});
   out.edge_feature.assign(topo2.num_edges(), 0);
   for (int e = 0; e < topo2.num_edges(); ++e) {
@@ -321,6 +503,10 @@ bool repair_fold_regions(const quantize::IntegerGridMap& igm, const HalfedgeMesh
       const int oh = of0 >= 0 ? 3 * of0 + HalfedgeMesh::corner(h0) : 3 * of1 + HalfedgeMesh::corner(h1);
       const int oe = topo.edge(oh);
       out.edge_feature[e] = topo.is_boundary_edge(oe) || (!igm.edge_feature.empty() && igm.edge_feature[oe]);
+    } else {  // between two new faces: a kept edge (feature, cut) of the input map, or a new diagonal
+      const int a = result.new_to_old_vertex[topo2.from(h0)], b = result.new_to_old_vertex[topo2.to(h0)];
+      const auto it = region_edges.find({std::min(a, b), std::max(a, b)});
+      if (it != region_edges.end() && !igm.edge_feature.empty()) out.edge_feature[e] = igm.edge_feature[it->second];
     }
     if (h1 < 0) {
       out.edge_feature[e] = 1;
@@ -349,7 +535,7 @@ bool repair_fold_regions(const quantize::IntegerGridMap& igm, const HalfedgeMesh
   result.num_dropped_vertices = dropped_count;
   int replaced = 0;
   for (const auto& r : result.region_old_faces) replaced += static_cast<int>(r.size());
-  result.summary = std::to_string(regions.size()) + " fold regions re-triangulated (" + std::to_string(replaced) +
+  result.summary = std::to_string(regions.size()) + (result.sectors ? " fold regions (sectors at cones / features)" : " fold regions") + " re-triangulated (" + std::to_string(replaced) +
                    " faces -> " + std::to_string(tris.size() - result.first_new_face) + ", " +
                    std::to_string(dropped_count) + " interior vertices dropped)";
   return true;

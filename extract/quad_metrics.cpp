@@ -73,6 +73,20 @@ double percentile_nearest_rank(const std::vector<double>& sorted, double p) {
 
 }  // namespace
 
+double quad_scaled_jacobian(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
+                            const Eigen::Vector3d& p3) {
+  const Eigen::Vector3d* P[4] = {&p0, &p1, &p2, &p3};
+  Eigen::Vector3d n = (p2 - p0).cross(p3 - p1);  // Verdict's principal-axes normal (up to a factor 2)
+  n = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : n;
+  double sj = 1.0;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d a = *P[(i + 1) % 4] - *P[i], b = *P[(i + 3) % 4] - *P[i];
+    const double la = a.norm(), lb = b.norm();
+    sj = std::min(sj, la > 0 && lb > 0 ? a.cross(b).dot(n) / (la * lb) : -1.0);
+  }
+  return sj;
+}
+
 QuadMetrics compute_quad_metrics(const QuadMesh& qm, const core::Mesh& input, const std::vector<char>& input_edge_feature,
                                  const MetricsOptions& options) {
   QuadMetrics m;
@@ -128,21 +142,15 @@ QuadMetrics compute_quad_metrics(const QuadMesh& qm, const core::Mesh& input, co
   for (const auto& q : qm.quads) {
     Eigen::Vector3d P[4];
     for (int i = 0; i < 4; ++i) P[i] = qm.vertices.row(q[i]).transpose();
-    Eigen::Vector3d n = Eigen::Vector3d::Zero();  // Newell normal
-    for (int i = 0; i < 4; ++i) n += P[i].cross(P[(i + 1) % 4]);
-    n = n.norm() > 0 ? n.normalized() : n;
-    double worst = 0.0, sj = 1.0;
+    double worst = 0.0;
     for (int i = 0; i < 4; ++i) {
       const Eigen::Vector3d a = P[(i + 1) % 4] - P[i], b = P[(i + 3) % 4] - P[i];
       const double la = a.norm(), lb = b.norm();
-      double angle = 0.0, jac = -1.0;
-      if (la > 0 && lb > 0) {
-        angle = std::acos(std::clamp(a.dot(b) / (la * lb), -1.0, 1.0)) * 180.0 / M_PI;
-        jac = a.cross(b).dot(n) / (la * lb);
-      }
+      const double angle = la > 0 && lb > 0 ? std::acos(std::clamp(a.dot(b) / (la * lb), -1.0, 1.0)) * 180.0 / M_PI : 0.0;
       worst = std::max(worst, std::abs(angle - 90.0));
-      sj = std::min(sj, jac);
     }
+    const double sj = quad_scaled_jacobian(P[0], P[1], P[2], P[3]);
+    m.num_inverted_quads += sj < 0;
     dev.push_back(worst);
     const int b = std::min(static_cast<int>(worst / bin), static_cast<int>(m.angle_deviation_histogram.size()) - 1);
     ++m.angle_deviation_histogram[b];

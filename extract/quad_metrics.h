@@ -32,8 +32,10 @@ struct QuadMetrics {
          angle_deviation_max = 0.0;
   std::vector<int> angle_deviation_histogram;  // counts per bin [i w, (i+1) w), last bin includes 90
   double angle_histogram_bin_degrees = 5.0;
-  // Scaled Jacobian per quad: min over corners of (e1 x e2) . n / (|e1| |e2|), n = unit Newell normal.
+  // Scaled Jacobian per quad (quad_scaled_jacobian below); min and mean over quads, and the number
+  // of inverted quads (scaled Jacobian < 0: a reflex or folded corner).
   double scaled_jacobian_min = 0.0, scaled_jacobian_mean = 0.0;
+  int num_inverted_quads = 0;
   // Distances as fractions of the input bounding-box diagonal (surface sampling + exact
   // point-triangle distance through a CGAL AABB tree).
   double hausdorff = 0.0;              // two-sided: max of the two one-sided values
@@ -48,6 +50,15 @@ struct QuadMetrics {
   int euler_input = 0, euler_output = 0;
   int boundary_loops_input = 0, boundary_loops_output = 0;
 };
+
+// Scaled Jacobian of the quad P0 P1 P2 P3 as Verdict defines it (C. Stimpson et al., "The Verdict
+// Geometric Quality Library", SAND2007-2853, quad scaled Jacobian; VTK V_QuadMetric.cpp,
+// signed_corner_areas): min over the corners i of (P[i+1]-P[i]) x (P[i-1]-P[i]) . n / (|..| |..|), n the
+// unit normal of the principal axes (P1+P2-P0-P3) x (P2+P3-P0-P1) = 2 (P2-P0) x (P3-P1), i.e. the
+// Newell normal. Planar convex quad: min sine of its corner angles; a reflex corner (arrow quad) or
+// a folded (self-intersecting) quad gives < 0. A zero-length edge counts as -1 at its corners.
+double quad_scaled_jacobian(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
+                            const Eigen::Vector3d& p3);
 
 // input_edge_feature: per edge of core::HalfedgeMesh(input) (may be empty: no features).
 // Quads are triangulated along the diagonal 0-2 for distance queries.

@@ -38,6 +38,13 @@ const OptionTable<ExtractStageOptions>& extract_options_table() {
                         "Triangles one grid edge may cross before the trace gives up.", Range::at_least(1))
           .boolean("require_uv_area_match", &ExtractOptions::require_uv_area_match,
                    "Fail unless the quad count equals the summed uv area of the integer-grid map.")
+          .boolean("fix_inverted_quads", &ExtractOptions::fix_inverted_quads,
+                   "Move the vertices of inverted quads (scaled Jacobian < 0, e.g. next to cones where the map is "
+                   "strongly non-uniform) on the surface / their feature curve until the quads are convex; cones and "
+                   "feature corners stay. Connectivity is unchanged.")
+          .number("fix_inverted_target", &ExtractOptions::fix_inverted_target,
+                  "fix_inverted_quads: scaled Jacobian the moved vertices' quads are pushed towards.",
+                  Range::between(0.0, 1.0))
           .path("failure_output_prefix", &ExtractOptions::failure_output_prefix,
                 "If set and the stage fails: write <prefix>_partial.obj and <prefix>_report.txt; \"\" for none.")
           .boolean("write_partial", &O::write_partial,
@@ -101,7 +108,7 @@ void register_extract_stage(StageRegistry& registry) {
   registry.add_codec(extract_artifact_codec());
   StageDef s;
   s.name = "extract";
-  s.version = 4;  // 4: fold repair, degenerate uv triangles, unbounded face walks
+  s.version = 5;  // 5: inverted quads repaired; 4: fold repair, degenerate uv triangles, unbounded face walks
   s.options = &extract_options_table();
   s.inputs = {"features", "quantize"};
   s.output = kExtractArtifactType;
@@ -167,6 +174,12 @@ void register_extract_stage(StageRegistry& registry) {
                    {"holes", e.num_holes},
                    {"smooth_iterations", options.iterations},
                    {"cone_valence_mismatches", e.cone_valence_mismatches},
+                   {"fold_repair_sectors", e.fold_repair_sectors},
+                   {"inverted_quads_before_fix", e.num_inverted_quads},
+                   {"inverted_quads_after_fix", e.num_inverted_quads_after_fix},
+                   {"scaled_jacobian_min_before_fix", e.min_scaled_jacobian},
+                   {"fix_vertices_moved", e.fix_vertices_moved},
+                   {"fix_max_displacement", e.fix_max_displacement},
                    {"metrics", out.metrics},
                    {"metrics_file", kMetricsFile},
                    {"report_file", kExtractReportFile}};

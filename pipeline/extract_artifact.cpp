@@ -91,6 +91,7 @@ Json quad_metrics_json(const extract::QuadMetrics& q) {
             {"histogram_bin_degrees", q.angle_histogram_bin_degrees},
             {"histogram", q.angle_deviation_histogram}}},
           {"scaled_jacobian_min", q.scaled_jacobian_min},
+          {"inverted_quads", q.num_inverted_quads},
           {"scaled_jacobian_mean", q.scaled_jacobian_mean},
           {"hausdorff", q.hausdorff},
           {"hausdorff_quad_to_input", q.hausdorff_quad_to_input},
