@@ -7,6 +7,8 @@
 //   --markdown: one Markdown table row per mesh (rsp time in seconds)
 //   --diagnose: on failure, the worst rows with the feature sectors (angle/faces[fixed]) at their vertices
 //   --sectors: only print the smallest sectors between constrained edges (no solve)
+//   --expansion: RspOptions::step_expansion = true (step expansion in the authors' rule)
+//   --inertia: RspOptions::inertia_correction = true (inertia-corrected merit steps when the Newton step fails the test)
 //   --no-pin-odd-cones, --cusp-angle DEG, --flip-obtuse DEG, --cusp-branch: RspOptions::pin_odd_cones =
 //     false, FeaturesOptions::cusp_angle_deg / flip_obtuse_angle_deg / cusp_drop_branch = true (diagnostics)
 //   --write-features DIR: writes DIR/<mesh>.features.obj (stages::write_feature_obj)
@@ -50,6 +52,8 @@ struct Flags {
   bool sectors_only = false;  // print the smallest feature sectors and skip the solve
   bool diagnose = false;      // on failure: the worst rows and the feature corners near them
   bool no_pin = false;        // RspOptions::pin_odd_cones = false (diagnostics)
+  bool expansion = false;     // RspOptions::step_expansion = true
+  bool inertia = false;       // RspOptions::inertia_correction = true
   double cusp_angle = -1;     // >= 0: FeaturesOptions::cusp_angle_deg
   double flip_obtuse = -1;    // >= 0: FeaturesOptions::flip_obtuse_angle_deg
   bool cusp_branch = false;   // FeaturesOptions::cusp_drop_branch = true
@@ -262,6 +266,8 @@ void census_mesh(const std::string& name, const core::Mesh& mesh, double t_load,
     ro.verbose = flags.verbose;
     ro.merit_fallback = !flags.authors_only;
     if (flags.no_pin) ro.pin_odd_cones = false;
+    if (flags.expansion) ro.step_expansion = true;
+    if (flags.inertia) ro.inertia_correction = true;
     ro.throw_on_failure = !flags.diagnose;
     if (flags.max_iterations > 0) ro.max_iterations = flags.max_iterations;
     t0 = Clock::now();
@@ -322,6 +328,8 @@ int main(int argc, char** argv) {
     else if (a == "--authors-only") flags.authors_only = true;
     else if (a == "--diagnose") flags.diagnose = true;
     else if (a == "--no-pin-odd-cones") flags.no_pin = true;
+    else if (a == "--expansion") flags.expansion = true;
+    else if (a == "--inertia") flags.inertia = true;
     else if (a == "--cusp-angle" && i + 1 < argc) flags.cusp_angle = std::stod(argv[++i]);
     else if (a == "--flip-obtuse" && i + 1 < argc) flags.flip_obtuse = std::stod(argv[++i]);
     else if (a == "--cusp-branch") flags.cusp_branch = true;
@@ -331,7 +339,8 @@ int main(int argc, char** argv) {
     else if (a == "--max-iterations" && i + 1 < argc) flags.max_iterations = std::stoi(argv[++i]);
     else if (a == "--help" || a == "-h") {
       std::printf("usage: rsp_census [--no-features] [--authors-only] [--max-iterations N] [--no-header] [--verbose]\n"
-                  "                  [--markdown] [--diagnose] [--sectors] [--no-pin-odd-cones] [--cusp-angle DEG]\n"
+                  "                  [--markdown] [--diagnose] [--sectors] [--no-pin-odd-cones] [--expansion] [--inertia]\n"
+                  "                  [--cusp-angle DEG]\n"
                   "                  [--flip-obtuse DEG] [--cusp-branch] [--write-features DIR] [mesh ...]\n"
                   "  default meshes: every .obj/.off in the shared mesh folder and its mambo/ sub-folder\n");
       return 0;

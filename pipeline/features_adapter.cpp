@@ -49,6 +49,11 @@ const OptionTable<FeaturesStageOptions>& features_options_table() {
           .boolean("cusp_drop_branch", &FeaturesOptions::cusp_drop_branch,
                    "At a cusp, unflag the whole branch of the dropped edge up to its next junction or curve end "
                    "(no dangling curve end; measured: S5 and S9 converge, S26 no longer does), else only the edge.")
+          .number("cusp_trim_width", &FeaturesOptions::cusp_trim_width,
+                  "Without cusp_drop_branch, at a hairpin cusp (two constrained edges at the vertex): the dropped "
+                  "curve is unflagged onwards while it is closer than this many mean constrained-edge lengths to "
+                  "the kept curve, so its end faces a gap at least this wide; 0: the cusp edge only.",
+                  Range::at_least(0.0))
           .number("flip_obtuse_angle_deg", &FeaturesOptions::flip_obtuse_angle_deg,
                   "Before detection, flip an interior edge opposite a corner wider than this (degrees) when it is "
                   "not locally Delaunay and its two faces are nearly coplanar (cap triangles that stall the rsp "
@@ -90,7 +95,7 @@ void register_features_stage(StageRegistry& registry) {
   registry.add_codec(feature_mesh_artifact_codec());
   StageDef s;
   s.name = "features";
-  s.version = 3;  // 2: narrow feature sectors refined to >= 4 faces; 3: cap flips
+  s.version = 4;  // 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming
   s.options = &features_options_table();
   s.inputs = {"load"};
   s.output = kFeatureMeshArtifactType;

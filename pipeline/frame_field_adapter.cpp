@@ -43,6 +43,10 @@ const OptionTable<FrameFieldStageOptions>& frame_field_options_table() {
                   "that turns a quarter across them, so the two edges take different axes (a quad corner) "
                   "instead of collapsing the sector in uv; needs features.refine. 0 disables.",
                   Range::between(0.0, 90.0))
+          .boolean("canonical_odd_cone_cuts", &FrameFieldOptions::canonical_odd_cone_cuts,
+                   "Odd cones off the constraints whose ring is all fixed start their corner-sign cut at a corner "
+                   "chosen by geometry (widest corner, then longest edge), not by the corner numbering: a "
+                   "shuffled copy of the mesh gives the same cut.")
           .boolean("round_sector_turns", &FrameFieldOptions::round_sector_turns,
                    "mode smooth: a sector between constrained edges whose quarter turns are clearly off its "
                    "3D angle (by > 10 deg more than max(1, round(angle / 90)), or zero) gets the rounded turn "
@@ -101,7 +105,7 @@ void register_frame_field_stage(StageRegistry& registry) {
   registry.add_codec(frame_field_artifact_codec());
   StageDef s;
   s.name = "frame_field";
-  s.version = 2;  // 2: narrow wedges turn a quarter, sector turns rounded
+  s.version = 3;  // 2: narrow wedges turn a quarter, sector turns rounded; 3: canonical odd cone cuts
   s.options = &frame_field_options_table();
   s.inputs = {"features"};
   s.output = kFrameFieldArtifactType;

@@ -80,6 +80,15 @@ const OptionTable<RspOptions>& rsp_options_table() {
           .integer<int>("stall_iterations", &RspOptions::stall_iterations,
                         "merit_fallback: this many consecutive slow steps switch to the merit line search.",
                         Range::at_least(1))
+          .boolean("inertia_correction", &RspOptions::inertia_correction,
+                   "Test every Newton step's inertia (Cholesky of the primal Schur complement); a step that fails "
+                   "is replaced by one with a larger proximal term, taken with the merit line search. Off by "
+                   "default; measured: M9 and cow converge with it (29 and 87 its), a random-start spot solve "
+                   "then needs 127 its instead of 20.")
+          .boolean("step_expansion", &RspOptions::step_expansion,
+                   "Authors' step rule: double the step while the longer step passes the same test. Off by "
+                   "default; measured: about half the iterations on spot, M1, M2, bunny, armadillo_50k, but M6 "
+                   "stalls at max|G| 4e-3.")
           .boolean("verbose", &RspOptions::verbose, "The solver prints one line per Newton iteration on stderr.");
   return table;
 }

@@ -128,6 +128,8 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     throw Error(ErrorCode::bad_config, "features.noise_angle_fraction must be in [0, 1]");
   if (!(options.cusp_angle_deg >= 0.0 && options.cusp_angle_deg < 90.0))
     throw Error(ErrorCode::bad_config, "features.cusp_angle_deg must be in [0, 90)");
+  if (!(options.cusp_trim_width >= 0.0))
+    throw Error(ErrorCode::bad_config, "features.cusp_trim_width must be >= 0");
   if (!(options.corner_turn_angle_deg >= 0.0))
     throw Error(ErrorCode::bad_config, "features.corner_turn_angle_deg must be >= 0");
   if (!(options.flip_max_dihedral_deg >= 0.0))
@@ -208,7 +210,7 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     std::vector<char> protect(ne, 0);
     for (int e = 0; e < ne; ++e) protect[e] = fm.edge_constrained[e] && !sharp[e];  // boundary and user edges
     rep.num_cusp_edges_dropped = drop_cusp_edges(mesh, fm.edge_constrained, protect, options.cusp_angle_deg,
-                                                 options.cusp_drop_branch);
+                                                 options.cusp_drop_branch, options.cusp_trim_width);
     for (int e = 0; e < ne; ++e)
       if (sharp[e] && !fm.edge_constrained[e]) sharp[e] = 0;
   }

@@ -38,6 +38,13 @@ struct FeaturesOptions {
   // no curve is left dangling (measured: S5 and S9 converge in 9 and 7 its, but 224 / 244 sharp edges
   // are unflagged, and S26 no longer converges; hence off by default).
   bool cusp_drop_branch = false;
+  // Without cusp_drop_branch, at a hairpin cusp (a vertex with exactly two constrained edges): the dropped
+  // edge's curve is also unflagged onwards (through vertices with two constrained edges) while its far
+  // vertex lies closer than this many mean constrained-edge lengths
+  // to the kept curve, so the curve end left behind faces a sliver at least this wide (tangential
+  // cusps, where fillet curves meet: the width grows quadratically from the cusp). 0: the cusp edge only.
+  // Measured: S5 12 -> 50 unflagged edges, rsp fails -> 9 its; S9 18 -> 50 edges, 21 its; S26 unchanged.
+  double cusp_trim_width = 1.0;
   // Cap flips before detection (feature_flips.h): an interior, non-user edge opposite a corner wider
   // than flip_obtuse_angle_deg is flipped if it is not locally Delaunay and its faces are within
   // flip_max_dihedral_deg of coplanar. >= 180 disables. Meshes without such caps are unchanged.

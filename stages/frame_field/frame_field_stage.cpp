@@ -125,7 +125,7 @@ FrameField compute_frame_field(const FeatureMesh& fm, const FrameFieldOptions& o
       break;
     }
   }
-  FrameField ff = build_reference_frame(topo, geom, xi, constrained, options.seed_face);
+  FrameField ff = build_reference_frame(topo, geom, xi, constrained, options.seed_face, options.canonical_odd_cone_cuts);
   if (options.mode == FrameFieldMode::curvature) {
     ff.vertex_curvature_aspect = curvature_aspect_targets(topo, geom, curvatures, ff, cfo);
     for (double v : ff.vertex_curvature_aspect)

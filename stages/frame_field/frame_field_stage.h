@@ -30,6 +30,9 @@ struct FrameFieldOptions {
   int smoothing_steps = 0;           // heat-flow normalisation steps after the solve
   double smoothing_time = 1e-3;      // diffusion time per step, relative to the total area
   int seed_face = 0;                 // root of the BFS labelling
+  bool canonical_odd_cone_cuts = true;  // odd cones off the constraints whose ring is fixed get their sign
+                                     // cut at a corner chosen by geometry, not by the corner numbering
+                                     // (build_reference_frame; vertex-order independence, issue 8)
   double wedge_turn_angle_deg = 45.0;  // narrow sectors between constrained edges turn a quarter
                                      // (wedge_turns.h); <= 0 disables
   bool round_sector_turns = true;    // smooth mode: a sector whose matched quarter turns q are clearly

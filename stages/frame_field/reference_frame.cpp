@@ -1,8 +1,10 @@
 #include "stages/frame_field/reference_frame.h"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <sstream>
+#include <vector>
 
 #include "core/error.h"
 
@@ -20,11 +22,45 @@ double snap_quarter(double index, double tol) {
   return std::abs(index - q) <= tol ? q : index;
 }
 
+// Outgoing direction of corner c's halfedge in 3D (from the face basis; round-off aside it does not
+// depend on the corner order inside the face).
+core::Vec3 outgoing_direction(const core::Geometry& geom, int c) {
+  return geom.vector_in_face(c / 3, geom.halfedge_angle[c]);
+}
+
+// The candidate ring position (index into ring) with the largest corner angle, then the longest outgoing
+// halfedge, then the lexicographically smallest outgoing direction (components within 1e-9 count as
+// equal): geometry only, so a renumbered copy of the mesh picks the same corner.
+int canonical_corner(const core::Geometry& geom, const int* ring, const std::vector<int>& candidates) {
+  auto lex_less = [](const core::Vec3& a, const core::Vec3& b) {
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(a[k] - b[k]) > 1e-9) return a[k] < b[k];
+    return false;
+  };
+  int best = -1;
+  for (int j : candidates) {
+    if (best < 0) {
+      best = j;
+      continue;
+    }
+    const int c = ring[j], b = ring[best];
+    const double ac = geom.corner_angle[c], ab = geom.corner_angle[b];
+    const double lc = geom.halfedge_length[c], lb = geom.halfedge_length[b];
+    // Ties within round-off (1e-9 rad, 1e-9 relative) go to the next key, so a symmetric ring is decided
+    // by the direction, not by the last bit of an angle.
+    const double ta = 1e-9, tl = 1e-9 * std::max(lc, lb);
+    if (ac > ab + ta || (std::abs(ac - ab) <= ta && (lc > lb + tl || (std::abs(lc - lb) <= tl &&
+                                                                       lex_less(outgoing_direction(geom, c), outgoing_direction(geom, b))))))
+      best = j;
+  }
+  return best < 0 ? 0 : best;
+}
+
 }  // namespace
 
 FrameField build_reference_frame(const core::HalfedgeMesh& topo, const core::Geometry& geom,
                                  const std::vector<double>& xi,
-                                 const std::vector<char>& edge_constrained, int seed_face) {
+                                 const std::vector<char>& edge_constrained, int seed_face, bool canonical_cuts) {
   using core::Error;
   using core::ErrorCode;
   const int nf = topo.num_faces(), ne = topo.num_edges(), nv = topo.num_vertices();
@@ -117,26 +153,42 @@ FrameField build_reference_frame(const core::HalfedgeMesh& topo, const core::Geo
     int acc = 1;
     double rotation = 0.0;  // sum of +-omega0 over the crossed edges
     bool closed = true;
-    // Interior vertex on a constraint: start the walk at the corner just after a constrained edge, so
-    // the sign inconsistency of an odd cone (RSP_MATH 3.4) lies across an edge without an
-    // integrability row: every row then sees consistent corner values, and the discrete problem does
-    // not depend on the corner numbering (issue 8). Canonical choice among such corners: the largest
-    // corner angle, then the longest outgoing halfedge (geometry only, not ids).
+    // Where the walk starts is where the sign inconsistency of an odd cone (RSP_MATH 3.4) lies, so it is
+    // chosen by geometry, never by the corner numbering (vertex-order independence, issue 8). Interior
+    // vertex on a constraint: a corner just after a constrained edge, so the cut lies across an edge
+    // without an integrability row and every row sees consistent corner values. Odd cones off the
+    // constraints whose whole ring is fixed (rsp leaves them unpinned): any corner. Canonical
+    // choice among the candidates: canonical_corner (largest angle, longest outgoing halfedge, then
+    // the outgoing direction). Boundary vertices start at their boundary corner (topology).
     const int* ring = topo.vertex_corners_begin(v);
     const int deg = static_cast<int>(topo.vertex_corners_end(v) - ring);
     int start = 0;
-    if (!edge_constrained.empty() && !topo.is_boundary_vertex(v)) {
-      int best = -1;
+    if (!topo.is_boundary_vertex(v)) {
+      std::vector<int> after_constraint, all;
       for (int j = 0; j < deg; ++j) {
+        all.push_back(j);
         const int before = ring[(j + deg - 1) % deg];  // corner whose incoming edge is crossed into ring[j]
-        if (!edge_constrained[topo.edge(core::HalfedgeMesh::prev(before))]) continue;
-        const int c = ring[j];
-        if (best < 0 || geom.corner_angle[c] > geom.corner_angle[ring[best]] ||
-            (geom.corner_angle[c] == geom.corner_angle[ring[best]] &&
-             geom.halfedge_length[c] > geom.halfedge_length[ring[best]]))
-          best = j;
+        if (!edge_constrained.empty() && edge_constrained[topo.edge(core::HalfedgeMesh::prev(before))])
+          after_constraint.push_back(j);
       }
-      if (best >= 0) start = best;
+      // The ring parity does not depend on the start; only an odd cone has a cut (elsewhere the start
+      // only flips the sign convention of v_i, so the corner numbering is kept there).
+      int parity = 1;
+      for (int j = 0; j < deg; ++j)
+        if (ff.edge_jump[topo.edge(core::HalfedgeMesh::prev(ring[j]))] % 2 != 0) parity = -parity;
+      // A ring is fixed when each of its faces has a constrained edge (rsp fixes theta there and leaves
+      // such an odd cone unpinned, so its cut enters the problem). A pinned odd cone (v = 0) keeps the
+      // corner numbering, as the prototype does (RspSolver.AgreesWithPrototypeOnSpherifiedCube).
+      bool ring_fixed = !edge_constrained.empty();
+      for (int j = 0; j < deg && ring_fixed; ++j) {
+        const int f = ring[j] / 3;
+        ring_fixed = edge_constrained[topo.edge(3 * f)] || edge_constrained[topo.edge(3 * f + 1)] ||
+                     edge_constrained[topo.edge(3 * f + 2)];
+      }
+      if (!after_constraint.empty())
+        start = canonical_corner(geom, ring, after_constraint);
+      else if (parity < 0 && ring_fixed && canonical_cuts)
+        start = canonical_corner(geom, ring, all);
     }
     for (int jj = 0; jj < deg; ++jj) {
       const int c = ring[(start + jj) % deg];

@@ -22,9 +22,15 @@ namespace rsp::stages {
 //   and the sum over all vertices equals the Euler characteristic.
 // Indices within 1e-6 of a multiple of 1/4 are snapped to it (interior ones always are, up to
 // round-off); `cones` lists interior vertices with nonzero index, `boundary_cones` boundary ones.
+// Corner-sign walk start (where an odd cone's sign cut lies): after a constrained edge on a constraint,
+//   chosen by geometry (largest corner angle, longest outgoing halfedge, smallest outgoing direction);
+//   canonical_cuts: the same rule for an odd cone off the constraints whose whole ring is fixed (rsp
+//   leaves it unpinned, so its cut enters the problem: vertex-order independence, issue 8); elsewhere
+//   the first ring corner (a pinned odd cone has v = 0; other vertices only flip the sign of v_i).
 // Throws Error(bad_input_data) on size mismatches or a mesh with more than one component.
 FrameField build_reference_frame(const core::HalfedgeMesh& topology, const core::Geometry& geometry,
                                  const std::vector<double>& face_cross_angle,
-                                 const std::vector<char>& edge_constrained, int seed_face = 0);
+                                 const std::vector<char>& edge_constrained, int seed_face = 0,
+                                 bool canonical_cuts = true);
 
 }  // namespace rsp::stages

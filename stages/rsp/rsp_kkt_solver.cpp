@@ -63,14 +63,47 @@ KktSolver::KktSolver() : KktSolver(method_from_env()) {}
 KktSolver::KktSolver(KktMethod method)
     : method_(method), ldlt_(core::SolverKind::symmetric_indefinite), lu_(core::SolverKind::general) {}
 
-bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d) {
+bool KktSolver::solve_if_convex(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d,
+                                const std::string& context) {
+  KktSolverTotals& tot = kkt_solver_totals();
+  ++tot.solves;
+  bool factored = false;
+  if (convex_skip_gmres_ > 0 && schur_) {
+    // GMRES failed on the last convex solves (k near singular, S positive definite): the Cholesky
+    // factorization alone is the inertia test, the step comes from LDL^T / LU directly.
+    --convex_skip_gmres_;
+    const double t0 = cpu_seconds();
+    try {
+      schur_->factorize(k, schur_regularization(k, kkt.num_variables()), 1e-10);
+      factored = true;
+    } catch (const Error&) {
+    }
+    tot.factor_seconds += cpu_seconds() - t0;
+    schur_factored_ = factored;
+    if (!factored) return false;
+    ++tot.factorizations;
+  } else {
+    if (solve_schur(kkt, k, b, d, 1e-10, false, &factored)) return true;
+    if (!factored) return false;  // S indefinite: H not positive definite on ker B
+    convex_skip_gmres_ = kSchurSkipAfterFailure;
+  }
+  schur_skip_ = std::max(schur_skip_, convex_skip_gmres_);  // solve() goes to LDL^T too meanwhile
+  ++ldlt_fallbacks_;
+  ++kkt_solver_totals().ldlt_fallbacks;
+  d = solve_ldlt(kkt, k, b, context);
+  return true;
+}
+
+bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d,
+                            double max_shift, bool allow_reuse, bool* factored) {
+  if (factored) *factored = false;
   KktSolverTotals& tot = kkt_solver_totals();
   const int n = kkt.num_variables();
   const bool trace = std::getenv("RSP_KKT_TRACE") != nullptr;
   auto precondition = [&](const VectorXd& v) { return schur_->apply(v); };
   // Reuse (RSP_MATH 5.3): the factorization of an earlier KKT matrix preconditions GMRES on the
   // new one; a fresh factorization only when that does not reach the tolerance quickly.
-  const int reuse_its = method_ == KktMethod::schur_reuse ? kReuseMaxIterations : 0;
+  const int reuse_its = method_ == KktMethod::schur_reuse && allow_reuse ? kReuseMaxIterations : 0;
   if (schur_ && schur_factored_ && reuse_its > 0) {
     const double t1 = cpu_seconds();
     d = schur_->apply(b);
@@ -97,6 +130,8 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
   const double dc = schur_regularization(k, n);
   const double t0 = cpu_seconds();
   for (double shift : {0.0, 1e-10, 1e-8, 1e-6}) {
+    if (shift > max_shift) break;
+    if (shift < max_shift && max_shift <= 1e-10) continue;  // inertia test: one attempt at shift 1e-10
     try {
       schur_->factorize(k, dc, shift);
       schur_factored_ = true;
@@ -107,6 +142,7 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
   }
   tot.factor_seconds += cpu_seconds() - t0;
   if (!schur_factored_) return false;  // S not positive definite: LDL^T / LU below
+  if (factored) *factored = true;
   ++tot.factorizations;
   tot.nnz_factor = schur_->stats().nnz_factor;
   tot.flops = schur_->stats().flops;

@@ -38,6 +38,14 @@ class KktSolver {
   // Solves k d = b, where k is the KKT matrix just assembled in `kkt` (kkt.assemble()).
   // `context` (iteration and residuals) goes into the error message when the solve fails.
   VectorXd solve(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context);
+  // Inertia test and solve in one (RSP_MATH 5.3): the primal Schur complement S of k is positive
+  // definite (Cholesky with a diagonal shift of at most 1e-10) iff H is positive definite on
+  // ker [J; A], i.e. k has the inertia (n, m, 0) of a Newton step towards a local minimum.
+  // Returns false (d undefined) when it is not. When S is positive definite but GMRES does not reach
+  // the tolerance (k singular for another reason: dependent constraint rows, S9 at the zero start),
+  // d comes from the LDL^T / LU path of solve(); the inertia test is then passed.
+  bool solve_if_convex(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d,
+                       const std::string& context);
   int lu_fallbacks() const { return lu_fallbacks_; }
   int ldlt_fallbacks() const { return ldlt_fallbacks_; }
   // Backends used so far, e.g. "cholmod_schur_spd+gmres" or "cholmod_ldlt_nesdis + umfpack".
@@ -46,7 +54,8 @@ class KktSolver {
 
  private:
   VectorXd solve_ldlt(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context);
-  bool solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d);
+  bool solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d,
+                   double max_shift = 1e-6, bool allow_reuse = true, bool* factored = nullptr);
 
   KktMethod method_;
   std::unique_ptr<KktSchurSpd> schur_;
@@ -56,6 +65,7 @@ class KktSolver {
   bool ldlt_analyzed_ = false, lu_analyzed_ = false;
   int lu_fallbacks_ = 0, ldlt_fallbacks_ = 0;
   int schur_skip_ = 0;  // solves left that bypass the Schur path after a failure
+  int convex_skip_gmres_ = 0;  // solve_if_convex() calls left that skip GMRES after it failed
 };
 
 }  // namespace rsp::stages::rsp_detail

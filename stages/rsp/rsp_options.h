@@ -57,6 +57,16 @@ struct RspOptions {
   // switches to an l1-merit SQP line search (Phi + nu ||G||_1, Armijo) with an inertia-free
   // curvature correction of the proximal term. false: the authors' rule only (collapse = error).
   bool merit_fallback = true;
+  // Config key rsp.step_expansion: step expansion in the authors' rule (double beta while the longer step
+  // passes the same acceptance test). Off by default: it halves the iterations on spot, M1, M2, bunny
+  // and armadillo_50k, but sends M6 towards a singular KKT matrix (stall at max|G| 4e-3).
+  bool step_expansion = false;
+  // Config key rsp.inertia_correction: inertia test of every Newton step (positive definite primal Schur complement,
+  // RSP_MATH 5.3); a step that fails it is replaced by an inertia-corrected one (proximal increase)
+  // taken with the merit line search (false = the plain KKT step whatever its inertia). Off by default:
+  // it makes M9 converge (29 its; the plain steps head for a saddle and the KKT matrix turns singular),
+  // but the random-start spot solve then needs 127 its instead of 20.
+  bool inertia_correction = false;
   double stall_step = 1e-2;
   int stall_iterations = 3;
   bool verbose = false;              // one line per iteration on stderr
@@ -102,6 +112,7 @@ struct RspSolution {
   bool gauge_u = false;         // constant u was fixed by a gauge (then mean_A u = 0)
   std::string linear_solver;    // backend of core::SparseSolver
   int lu_fallbacks = 0;         // Newton iterations whose LDL^T solve needed the LU fallback
+  int inertia_corrections = 0;  // iterations whose Newton step failed the inertia test (RspOptions::inertia_correction)
   int merit_steps = 0;          // Newton steps accepted by the merit line search fallback (RSP_MATH 5.4
                                 // "Alternative") after the authors' step rule stalled; 0 = authors' rule only
   double seconds = 0;

@@ -5,6 +5,7 @@
 #include <limits>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -216,6 +217,9 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     return s.max_res < options.residual_tolerance &&
            s.max_grad < options.gradient_tolerance * std::max(1.0, max_abs(s.grad_phi));
   };
+  auto kkt_context = [&](int iteration) {
+    return "Newton iteration " + std::to_string(iteration) + " (" + residual_summary(cur) + ")";
+  };
   auto solve_kkt = [&](const core::SparseMatrix& k, const VectorXd& b, int iteration) {
     return kkt_solver.solve(kkt, k, b, "Newton iteration " + std::to_string(iteration) + " (" + residual_summary(cur) + ")");
   };
@@ -229,28 +233,86 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   std::string switch_reason;
   int slow_steps = 0;
   double nu = 0.0, last_extra = 0.0;
-  State trial;
+  // Verbose diagnostics: where the Newton step is largest (u, v, theta, multipliers).
+  auto describe_step = [&](const VectorXd& d) {
+    int iu = 0, iv = 0, it_ = 0, il = 0;
+    const double du = nv ? d.head(nv).cwiseAbs().maxCoeff(&iu) : 0.0;
+    const double dv = nv ? d.segment(nv, nv).cwiseAbs().maxCoeff(&iv) : 0.0;
+    const double dt = nf ? d.segment(2 * nv, nf).cwiseAbs().maxCoeff(&it_) : 0.0;
+    const double dl = mg + ma ? d.tail(mg + ma).cwiseAbs().maxCoeff(&il) : 0.0;
+    std::fprintf(stderr, "rsp:   step |du| %.2e @v%d  |dv| %.2e @v%d  |dtheta| %.2e @f%d  |dlambda| %.2e @row%d%s  |lambda| %.2e\n",
+                 du, iu, dv, iv, dt, it_, dl, il < mg ? il : il - mg, il < mg ? "" : "(lin)", max_abs(cur.lambda));
+    if (std::getenv("RSP_STEP_TOP") == nullptr) return;
+    std::vector<int> idx(d.size());
+    for (int k = 0; k < static_cast<int>(d.size()); ++k) idx[k] = k;
+    const int top = std::min<int>(12, static_cast<int>(d.size()));
+    std::partial_sort(idx.begin(), idx.begin() + top, idx.end(),
+                      [&](int a, int b) { return std::abs(d[a]) > std::abs(d[b]); });
+    std::fprintf(stderr, "rsp:   top:");
+    for (int k = 0; k < top; ++k) {
+      const int q = idx[k];
+      if (q < nv) std::fprintf(stderr, " u%d", q);
+      else if (q < 2 * nv) std::fprintf(stderr, " v%d", q - nv);
+      else if (q < n) std::fprintf(stderr, " t%d", q - 2 * nv);
+      else if (q < n + mg) std::fprintf(stderr, " G%d(e%d)", q - n, sys.row_edges()[q - n]);
+      else std::fprintf(stderr, " A%d", q - n - mg);
+      std::fprintf(stderr, "=%.2e", d[q]);
+    }
+    std::fprintf(stderr, "\n");
+  };
+  State trial, expanded;
   int it = 0;
   std::string stop_reason;  // set when the solve ended early (line search failure)
   try {
   for (; it < options.max_iterations && !converged(cur); ++it) {
     double t = 0.0, extra = 0.0;
     bool merit_step = false;
+    bool corrected = false;  // this iteration's Newton step failed the inertia test
     if (!merit_mode) {
       const core::SparseMatrix& k = kkt.assemble(cur);
-      const VectorXd d = solve_kkt(k, kkt.rhs(cur), it + 1);
+      VectorXd d;
+      if (!options.inertia_correction) {
+        d = solve_kkt(k, kkt.rhs(cur), it + 1);
+      } else if (!kkt_solver.solve_if_convex(kkt, k, kkt.rhs(cur), d, kkt_context(it + 1))) {
+        // Inertia test failed (issue 8): H is not positive definite on ker [J; A], so the Newton step
+        // heads for a saddle and, as the iterate moves, the KKT matrix turns singular (M9: steps
+        // grew 30x per iteration at a fixed point). Take an inertia-corrected step with the merit
+        // line search instead (below); the next iteration tries the plain Newton step again.
+        corrected = true;
+        ++sol.inertia_corrections;
+      }
       bool collapsed = false;
+      if (!corrected) {
+      if (options.verbose) describe_step(d);
+      // The authors' acceptance test for step t = min(1, b / err) (RSP_MATH 5.4).
+      auto accepts = [&](const State& s, double t_try, double b) {
+        return std::isfinite(s.err) && (t_try == 1.0 ? s.err < cur.err * cur.err / (2.0 * b) : s.err < cur.err - b / 2.0);
+      };
+      bool first_trial = true;
       while (true) {
         t = std::min(1.0, beta / cur.err);
         trial.x = cur.x + t * d.head(n);
         trial.lambda = cur.lambda + t * d.tail(mg + ma);
         kkt.evaluate(trial);
-        const bool ok = std::isfinite(trial.err) &&
-                        (t == 1.0 ? trial.err < cur.err * cur.err / (2.0 * beta) : trial.err < cur.err - beta / 2.0);
-        if (ok) {
+        if (accepts(trial, t, beta)) {
+          // Step expansion (issue 8): beta only grows by 1/rho per iteration, so after one bad step
+          // (t ~ 1e-2) the rule crawls for dozens of iterations although much longer steps pass the
+          // same test. When the first trial passes, double beta while the doubled step passes too
+          // (cheap residual evaluations; the KKT factorization is not repeated).
+          while (options.step_expansion && first_trial && t < 1.0) {
+            const double b2 = std::min(2.0 * beta, cur.err);
+            const double t2 = std::min(1.0, b2 / cur.err);
+            expanded.x = cur.x + t2 * d.head(n);
+            expanded.lambda = cur.lambda + t2 * d.tail(mg + ma);
+            kkt.evaluate(expanded);
+            if (!accepts(expanded, t2, b2)) break;
+            std::swap(trial, expanded);
+            beta = b2, t = t2;
+          }
           beta /= rho;
           break;
         }
+        first_trial = false;
         beta *= rho;
         if (t < 1e-12) {
           if (!options.merit_fallback)
@@ -261,6 +323,7 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
         }
       }
       slow_steps = !collapsed && t < options.stall_step ? slow_steps + 1 : 0;
+      }
       if (options.merit_fallback && (collapsed || slow_steps >= options.stall_iterations)) {
         merit_mode = true;
         switch_iteration = it + 1;
@@ -269,7 +332,7 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
           std::fprintf(stderr, "rsp: authors' step rule %s at iteration %d: switching to the merit line search\n",
                        collapsed ? "collapsed" : "stalled", it + 1);
       }
-      if (collapsed) {  // no step taken: redo this iteration with the merit line search
+      if (collapsed || corrected) {  // no step taken: redo this iteration with the merit line search
         merit_step = true;
       }
     } else {
@@ -278,18 +341,27 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     if (merit_step) {
       // SQP step with an inertia-free curvature test (Chiang & Zavala 2016): increase the proximal term
       // until dx^T (H + delta' M) dx >= kappa dx^T M dx, so dx is a descent direction of the l1 merit.
+      // After a failed inertia test of the plain step (corrected), the proximal term must also pass the
+      // inertia test (positive definite Schur complement) and the search starts at extra_min. In the
+      // permanent merit mode the curvature test alone decides (S26 crawls with the inertia test there).
       const double kappa = 1e-6, extra_min = 1e-4, extra_max = 1e12;
-      extra = last_extra / 4 >= extra_min ? last_extra / 4 : 0.0;
+      extra = last_extra / 4 >= extra_min ? last_extra / 4 : (corrected ? extra_min : 0.0);
       VectorXd d;
       while (true) {
         const core::SparseMatrix& k = kkt.assemble(cur, extra);
-        d = solve_kkt(k, kkt.rhs(cur), it + 1);
-        if (kkt.curvature(k, d) >= kappa * kkt.mass_norm2(d)) break;
+        bool ok = true;
+        if (corrected && extra <= extra_max) {  // only after a failed inertia test in this iteration
+          ok = kkt_solver.solve_if_convex(kkt, k, kkt.rhs(cur), d, kkt_context(it + 1));
+        } else {
+          d = solve_kkt(k, kkt.rhs(cur), it + 1);
+        }
+        if (ok && kkt.curvature(k, d) >= kappa * kkt.mass_norm2(d)) break;
         extra = extra == 0.0 ? extra_min : 8.0 * extra;
-        if (extra > extra_max)
+        if (extra > (corrected ? 8.0 * extra_max : extra_max))  // corrected: one plain solve beyond extra_max
           throw Error(ErrorCode::stage_failed, "rsp: merit fallback could not make the KKT step a descent direction at "
                                                "Newton iteration " + std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
       }
+      if (options.verbose) describe_step(d);
       last_extra = extra;
       const VectorXd dx = d.head(n);
       nu = std::max(nu, 1.5 * max_abs(cur.lambda + d.tail(mg + ma)) + 1e-12);
@@ -388,11 +460,17 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     g.precision(2);
     if (sol.merit_steps == 0) {
       g << "authors' step rule";
+    } else if (sol.merit_steps == sol.inertia_corrections && switch_iteration == 0) {
+      double max_extra = 0;
+      for (const RspIteration& l : sol.log) max_extra = std::max(max_extra, l.extra_proximal);
+      g.precision(2);
+      g << "authors' step rule with " << sol.inertia_corrections << " inertia-corrected merit steps (proximal increase up to "
+        << std::scientific << max_extra << ")";
     } else {
       double max_extra = 0;
       for (const RspIteration& l : sol.log) max_extra = std::max(max_extra, l.extra_proximal);
       g << "merit line search fallback (authors' rule " << switch_reason << " at iteration " << switch_iteration
-        << "; " << sol.merit_steps << " merit steps";
+        << "; " << sol.merit_steps << " merit steps, " << sol.inertia_corrections << " of them after a failed inertia test";
       if (max_extra > 0) g << ", proximal increase up to " << std::scientific << max_extra;
       g << ")";
     }

@@ -336,10 +336,13 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   std::vector<std::string> rsp_keys;
   for (auto it = c.stage_options("rsp").begin(); it != c.stage_options("rsp").end(); ++it) rsp_keys.push_back(it.key());
   EXPECT_EQ(rsp_keys, (std::vector<std::string>{"alignment", "boundary_mode", "chebyshev", "curvature", "distortion",
-                                                 "distortion_weight", "gradient_tolerance", "max_iterations",
-                                                 "merit_fallback", "method", "pin_odd_cones", "prescribed_quantity",
-                                                 "prescribed_value", "proximal", "regularizer", "residual_tolerance",
-                                                 "stall_iterations", "stall_step", "verbose"}));
+                                                 "distortion_weight", "gradient_tolerance", "inertia_correction",
+                                                 "max_iterations", "merit_fallback", "method", "pin_odd_cones",
+                                                 "prescribed_quantity", "prescribed_value", "proximal", "regularizer",
+                                                 "residual_tolerance", "stall_iterations", "stall_step",
+                                                 "step_expansion", "verbose"}));
+  EXPECT_EQ(ro.inertia_correction, rd.inertia_correction);
+  EXPECT_EQ(ro.step_expansion, rd.step_expansion);
   EXPECT_EQ(ro.pin_odd_cones, rd.pin_odd_cones);
   EXPECT_EQ(ro.distortion_weight, rd.distortion_weight);
   EXPECT_EQ(ro.regularizer, rd.regularizer);

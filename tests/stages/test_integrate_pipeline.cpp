@@ -117,7 +117,8 @@ TEST(IntegratePipeline, SpherifiedCubeZeroFlipsAndLinearConvergence) {
     EXPECT_EQ(q.flipped_triangles, 0);
     EXPECT_EQ(q.degenerate_triangles, 0);
     EXPECT_LE(q.seam_residual, 1e-12);
-    EXPECT_LT(r.seconds_cut_integrate, r.seconds_rsp);
+    // Times are printed only: "cut + integrate cheaper than rsp" (issue 4) is measured by
+    // benchmarks/bench_cut_integrate.cpp, not asserted here (it failed under load).
   }
   // Fitted log-log slope of each error against h (paper Fig. 24: linear).
   auto slope = [&](auto metric) {

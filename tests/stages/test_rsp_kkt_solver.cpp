@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -215,6 +217,77 @@ TEST(RspKktSolver, FullSolveMatchesLegacyPathAndCountsFactorizations) {
   for (size_t i = 0; i < a.theta.size(); ++i) dt = std::max(dt, std::abs(a.theta[i] - b.theta[i]));
   EXPECT_LT(std::max({du, dv, dt}), 1e-9);
   EXPECT_LT(b.max_residual, 1e-9);
+}
+
+TEST(RspKktSolver, InertiaTestAcceptsMinimumStepsAndRejectsSaddleSteps) {
+  // Issue 8 (M9): the Newton-KKT step must only be taken as is when H is positive definite on
+  // ker [J; A] (the KKT matrix has the inertia of a step towards a minimum). solve_if_convex() is that
+  // test (positive definite Schur complement) and the solve in one.
+  auto s = make_real_kkt(6);
+  stages::rsp_detail::KktProblem& kkt = *s->kkt;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  stages::rsp_detail::State st;
+  st.x = VectorXd::Zero(kkt.num_variables());
+  st.lambda = VectorXd::Zero(kkt.num_residual_rows() + kkt.num_linear_rows());
+  for (int i = 0; i < st.x.size(); ++i) st.x[i] = u(rng);
+  for (int i = 0; i < st.lambda.size(); ++i) st.lambda[i] = 1e-3 * u(rng);
+  kkt.evaluate(st);
+  KktSolver solver(KktMethod::schur);
+  {  // small multipliers: H ~ H_Phi, positive definite on ker B: accepted, and an exact solve
+    const core::SparseMatrix& k = kkt.assemble(st);
+    const VectorXd b = kkt.rhs(st);
+    VectorXd d;
+    ASSERT_TRUE(solver.solve_if_convex(kkt, k, b, d, "test"));
+    EXPECT_LT((k * d - b).norm() / b.norm(), 1e-12);
+  }
+  // Large multipliers: the theta-theta block of sum lambda Hess G_r (sign of lambda_r) dominates and
+  // is indefinite on ker B: rejected. solve() still returns the (saddle-seeking) KKT solution.
+  for (int i = 0; i < kkt.num_residual_rows(); ++i) st.lambda[i] = 50.0 * u(rng);
+  kkt.evaluate(st);
+  const VectorXd b = kkt.rhs(st);
+  {
+    const core::SparseMatrix& k = kkt.assemble(st);
+    VectorXd d;
+    EXPECT_FALSE(solver.solve_if_convex(kkt, k, b, d, "test"));
+    const VectorXd d2 = KktSolver(KktMethod::ldlt).solve(kkt, k, b, "test");
+    EXPECT_LT((k * d2 - b).norm() / b.norm(), 1e-9);
+  }
+  // A large enough proximal increase (delta' diag(A_i, A_i, A_f)) restores the inertia; the step
+  // solves the corrected system exactly and has positive curvature.
+  double extra = 1e-4;
+  VectorXd d;
+  while (extra < 1e12) {
+    const core::SparseMatrix& k = kkt.assemble(st, extra);
+    if (solver.solve_if_convex(kkt, k, b, d, "test")) {
+      EXPECT_LT((k * d - b).norm() / b.norm(), 1e-12);
+      EXPECT_GT(kkt.curvature(k, d), 0.0);
+      break;
+    }
+    extra *= 8;
+  }
+  EXPECT_LT(extra, 1e12);
+  EXPECT_GT(extra, 1e-4);  // the plain test failed above, so some increase was needed
+}
+
+TEST(RspKktSolver, InertiaCorrectionAndStepExpansionKeepTheSolutionAndDoNotCostIterations) {
+  // Issue 8: with inertia correction and step expansion the solve reaches the same solution as the
+  // authors' rule verbatim (both off), in at most as many Newton iterations.
+  auto s = make_real_kkt(8);
+  stages::RspOptions plain;  // the defaults: both off
+  const stages::RspSolution a = stages::solve_rsp(s->topo, s->geom, s->field, {}, plain);
+  stages::RspOptions expand;
+  expand.step_expansion = true;
+  expand.inertia_correction = true;
+  const stages::RspSolution b = stages::solve_rsp(s->topo, s->geom, s->field, {}, expand);
+  ASSERT_TRUE(a.converged && b.converged);
+  EXPECT_LE(b.iterations, a.iterations);
+  EXPECT_EQ(a.inertia_corrections, 0);
+  double diff = 0;
+  for (size_t i = 0; i < a.u.size(); ++i) diff = std::max({diff, std::abs(a.u[i] - b.u[i]), std::abs(a.v[i] - b.v[i])});
+  for (size_t i = 0; i < a.theta.size(); ++i) diff = std::max(diff, std::abs(a.theta[i] - b.theta[i]));
+  EXPECT_LT(diff, 1e-8);
+  std::printf("plain %d its, default %d its (%d inertia corrections)\n", a.iterations, b.iterations, b.inertia_corrections);
 }
 
 }  // namespace

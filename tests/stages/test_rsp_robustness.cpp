@@ -135,9 +135,14 @@ TEST(RspRobustness, AllFeatureOctahedronSolves) {
   EXPECT_LE(r.sol.iterations, 5);              // measured 3
   EXPECT_EQ(r.sol.merit_steps, 0);
   for (double t : r.sol.theta) EXPECT_EQ(t, 0.0);  // all faces aligned
-  // Symmetric problem, symmetric answer: u equal at the 6 corners and at the 8 barycentres.
-  for (int i = 1; i < 6; ++i) EXPECT_NEAR(r.sol.u[i], r.sol.u[0], 1e-9);
+  // u is equal at the 8 barycentres (the free odd cones). The 6 corners are not all equal: the
+  // barycentres' corner-sign cuts start at a corner chosen by geometry (frame_field
+  // canonical_odd_cone_cuts, for vertex-order independence), and among three equal corners the tie
+  // is broken by direction, which the octahedron's symmetry does not respect (measured: -0.1105,
+  // -0.0833 at +x, -x, -0.1004 at the other four). The old symmetric answer came from a pinwheel
+  // in the face numbering. Order independence is tested in test_frame_field_order.cpp.
   for (int i = 7; i < 14; ++i) EXPECT_NEAR(r.sol.u[i], r.sol.u[6], 1e-9);
+  for (int i = 1; i < 6; ++i) EXPECT_NEAR(r.sol.u[i], r.sol.u[0], 0.05);
   EXPECT_GT(std::abs(r.sol.u[6] - r.sol.u[0]), 1e-3);  // not the trivial solution: the cones scale
 }
 
@@ -170,6 +175,29 @@ const PipelineRun& mambo_reference() {
 
 bool lex_less(const Eigen::RowVector3d& a, const Eigen::RowVector3d& b) {
   return std::tie(a[0], a[1], a[2]) < std::tie(b[0], b[1], b[2]);
+}
+
+TEST(RspRobustness, MamboM9ConvergesWithInertiaCorrection) {
+  // Issue 8: on M9 the plain Newton-KKT steps fail the inertia test from iteration 5 on (H indefinite
+  // on ker J: the steps head for a saddle); at max|G| ~ 1e-2 the KKT matrix turns singular (steps grow
+  // 30x per iteration at a fixed point) and the authors' rule and the merit fallback collapse (default
+  // options: 200 its, max|G| 1.9e-3 in the census). With RspOptions::inertia_correction those steps
+  // are replaced by proximal-corrected merit steps: measured 29 its, 14 of them corrected.
+  const std::string path = mambo_path("M9.obj");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "missing " << path;
+  const stages::LoadResult loaded = stages::load_mesh(path);
+  const stages::FeatureMesh fm = stages::detect_features(loaded.mesh);
+  const FrameField field = stages::compute_frame_field(fm);
+  const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
+  const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
+  RspOptions o;
+  o.inertia_correction = true;
+  o.throw_on_failure = false;
+  const RspSolution sol = stages::solve_rsp(topo, geom, field, fm.edge_constrained, o);
+  ASSERT_TRUE(sol.converged) << sol.failure;
+  EXPECT_LT(sol.max_residual, 1e-9);
+  EXPECT_GT(sol.inertia_corrections, 0);
+  EXPECT_LE(sol.iterations, 40);
 }
 
 TEST(RspRobustness, MamboVertexAndFaceOrderIndependenceWithFeatures) {
