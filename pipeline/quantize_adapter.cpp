@@ -37,6 +37,20 @@ const OptionTable<QuantizeOptions>& quantize_options_table() {
           .integer<int>("cone_separation_retries", &QuantizeOptions::cone_separation_retries,
                         "Same-scale retries with one cone coordinate moved when adjacent cones still coincide.",
                         Range::between(0, 64))
+          .integer<int>("cone_separation_rings", &QuantizeOptions::cone_separation_rings,
+                        "separate_adjacent_cones also keeps cone pairs within this many faces (one chart) off one "
+                        "grid point; 1: edge-adjacent pairs only.",
+                        Range::between(1, 16))
+          .boolean("accept_collinear_faces", &QuantizeOptions::accept_collinear_faces,
+                   "Zero-area uv triangles with three distinct collinear corners do not invalidate the map (angle "
+                   "sums still checked; extract handles them); coincident corners and flips always do.")
+          .integer<int>("repair_untangle_max_ring", &QuantizeOptions::repair_untangle_max_ring,
+                        "Untangler after rounding (integers fixed): local passes on the 2-, 4-, 8-rings of the "
+                        "folds up to this ring (0: none).",
+                        Range::between(0, 8))
+          .boolean("repair_untangle_global", &QuantizeOptions::repair_untangle_global,
+                   "Untangler after rounding: also a global pass (slow; it did not complete a repair in the "
+                   "census runs).")
           .boolean("keep_feature_order", &QuantizeOptions::keep_feature_order,
                    "While rounding, cone and feature corners close to each other in one chart keep their order "
                    "and stay >= 1 apart (thin strips between parallel feature lines do not collapse).")
@@ -104,7 +118,8 @@ void register_quantize_stage(StageRegistry& registry) {
   registry.add_codec(quantize_artifact_codec());
   StageDef s;
   s.name = "quantize";
-  s.version = 2;  // 2: angle guard, cone separation, feature order, 2^(1/4) steps
+  s.version = 3;  // 2: angle guard, cone separation, feature order, 2^(1/4) steps; 3: collinear faces
+                  // accepted, repair untangler without the global pass
   s.options = &quantize_options_table();
   s.inputs = {"features", "frame_field", "integrate"};
   s.output = kQuantizeArtifactType;

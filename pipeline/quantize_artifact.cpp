@@ -127,6 +127,7 @@ Json quantize_report_json(const quantize::QuantizeReport& q, const quantize::Igm
           {"untangle_summary", q.untangle_summary},
           {"untangle_seconds", q.untangle_seconds},
           {"flips_after", q.flips_after},
+          {"num_collinear_faces", q.num_collinear_faces},
           {"input_seam_residual", q.input_seam_residual},
           {"seconds", q.seconds},
           {"attempts", attempts},

@@ -290,6 +290,38 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     if ((a > b && topo.twin(h) >= 0) || cone_ints[a][0] < 0 || cone_ints[b][0] < 0) continue;
     cone_edges.push_back({dv[h], dv[HalfedgeMesh::next(h)]});
   }
+  // Cone pairs a few faces apart in one chart (BFS across non-cut edges): two cones on one grid point
+  // collapse every triangle between them (spot at 1k: two +1/4 cones 3 faces apart onto (12,-13)).
+  if (opt.separate_adjacent_cones && opt.cone_separation_rings > 1) {
+    std::set<std::pair<int, int>> seen;
+    for (const auto& pr : cone_edges) seen.insert({std::min(pr.first, pr.second), std::max(pr.first, pr.second)});
+    std::vector<int> stamp(topo.num_faces(), -1), front, nx;
+    for (int h = 0; h < nh; ++h) {
+      if (cone_ints[topo.from(h)][0] < 0) continue;
+      const int f0 = HalfedgeMesh::face(h);
+      std::vector<int> reached = {f0};
+      stamp[f0] = h;
+      front = {f0};
+      for (int ring = 0; ring < opt.cone_separation_rings; ++ring) {
+        nx.clear();
+        for (const int g : front)
+          for (int c = 0; c < 3; ++c) {
+            const int tw = topo.twin(3 * g + c);
+            if (tw < 0 || ch.edge_cut[topo.edge(tw)] || stamp[HalfedgeMesh::face(tw)] == h) continue;
+            stamp[HalfedgeMesh::face(tw)] = h;
+            nx.push_back(HalfedgeMesh::face(tw));
+            reached.push_back(HalfedgeMesh::face(tw));
+          }
+        front.swap(nx);
+      }
+      for (const int g : reached)
+        for (int c = 0; c < 3; ++c) {
+          const int h2 = 3 * g + c;
+          if (topo.from(h2) == topo.from(h) || cone_ints[topo.from(h2)][0] < 0 || dv[h2] == dv[h]) continue;
+          if (seen.insert({std::min(dv[h], dv[h2]), std::max(dv[h], dv[h2])}).second) cone_edges.push_back({dv[h], dv[h2]});
+        }
+    }
+  }
   std::vector<double> rounding_residue(ints.size(), 0.0);
 
   core::SparseMatrix a;
@@ -559,11 +591,20 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
 
   // Repair with the integers fixed: the untangler (7 level 2), then MIQ stiffening (3.1: re-solve
   // with non-positive faces and their neighbours stiffer) followed by the untangler again.
+  // Faces to repair: negative, coincident corners, and collinear ones unless they are accepted.
   auto non_positive = [&]() {
     std::vector<int> bad;
-    for (int f = 0; f < topo.num_faces(); ++f)
-      if (core::orient2d_sign(x.segment<2>(2 * dv[3 * f]), x.segment<2>(2 * dv[3 * f + 1]), x.segment<2>(2 * dv[3 * f + 2])) <= 0)
-        bad.push_back(f);
+    for (int f = 0; f < topo.num_faces(); ++f) {
+      const Vector2d p0 = x.segment<2>(2 * dv[3 * f]), p1 = x.segment<2>(2 * dv[3 * f + 1]),
+                     p2 = x.segment<2>(2 * dv[3 * f + 2]);
+      const int sg = core::orient2d_sign(p0, p1, p2);
+      if (sg > 0) continue;
+      if (sg == 0 && opt.accept_collinear_faces && p0 != p1 && p1 != p2 && p2 != p0 &&
+          p.map->vertex_index_quarters[topo.from(3 * f)] == 0 && p.map->vertex_index_quarters[topo.from(3 * f + 1)] == 0 &&
+          p.map->vertex_index_quarters[topo.from(3 * f + 2)] == 0)
+        continue;  // accepted collinear face (no cone corner; igm_validity.cpp)
+      bad.push_back(f);
+    }
     return bad;
   };
   std::vector<int> bad = non_positive();
@@ -593,7 +634,14 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     if (!um) um = std::make_unique<UntangleMesh>(untangle_mesh_at(p, scale, false, opt.untangle_angle_guard));
     const Eigen::VectorXd y_before = y;
     const int angles_before = opt.untangle_angle_check ? bad_angle_sums() : 0;
-    const UntangleReport ur = untangle(*um, t, x0, y);
+    // Fail fast (issue 5): with the integers fixed only the small rings pay off; in the census runs of
+    // sessions 3-4 every successful repair finished in ring 2, never in ring 8 or the global pass.
+    UntangleOptions uo;
+    uo.rings.clear();
+    for (const int k : {2, 4, 8})
+      if (k <= opt.repair_untangle_max_ring) uo.rings.push_back(k);
+    uo.global_pass = opt.repair_untangle_global;
+    const UntangleReport ur = untangle(*um, t, x0, y, uo);
     x = t * y + x0;
     if (opt.untangle_angle_check && bad_angle_sums() > angles_before) {
       y = y_before;
@@ -633,7 +681,7 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     res.outcome = std::string("rounded solution is not integral: ") + err.what();
     return res;
   }
-  res.validity = check_integer_grid_map(res.igm);
+  res.validity = check_integer_grid_map(res.igm, 1e-6, opt.accept_collinear_faces);
   if (!res.validity.valid && opt.merge_coincident_cones && res.validity.num_negative_faces == 0 &&
       res.validity.num_non_positive_faces > 0) {
     IntegerGridMap merged = res.igm;
@@ -642,7 +690,7 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
       res.untangle_log += (res.untangle_log.empty() ? "" : " | ") + std::to_string(mr.num_skipped) +
                           " coincident cone pair(s) not mergeable";
     if (mr.num_merged > 0) {
-      const IgmValidity mv = check_integer_grid_map(merged);
+      const IgmValidity mv = check_integer_grid_map(merged, 1e-6, opt.accept_collinear_faces);
       res.untangle_log += (res.untangle_log.empty() ? "" : " | ") + std::to_string(mr.num_merged) +
                           " coincident cone pair(s) merged" + (mv.valid ? "" : " (still invalid, not kept)");
       if (mv.valid) {
@@ -668,6 +716,44 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
       const int k = rounding_residue[cone_ints[w][0]] >= rounding_residue[cone_ints[w][1]] ? 0 : 1;
       res.collapsed_cone_ints.push_back(cone_ints[w][k]);
     }
+  // Why the attempt failed, for the report (issue 5): the cones near the faces left non-positive,
+  // with how far the rounding moved them from the scaled continuous map.
+  std::string cause;
+  if (!res.validity.valid) {
+    const std::vector<int> still = non_positive();
+    std::set<int> listed;
+    int faces_without_cone = 0;
+    for (size_t i = 0; i < still.size() && listed.size() < 6; ++i) {
+      std::vector<int> front = {still[i]}, seenf = {still[i]};
+      int found = -1, found_corner = -1;
+      for (int ring = 0; ring <= 3 && found < 0; ++ring) {
+        for (const int g : front)
+          for (int c = 0; c < 3 && found < 0; ++c)
+            if (cone_ints[topo.from(3 * g + c)][0] >= 0) found = topo.from(3 * g + c), found_corner = 3 * g + c;
+        std::vector<int> nx;
+        for (const int g : front)
+          for (int c = 0; c < 3; ++c) {
+            const int tw = topo.twin(3 * g + c);
+            if (tw < 0 || std::find(seenf.begin(), seenf.end(), HalfedgeMesh::face(tw)) != seenf.end()) continue;
+            seenf.push_back(HalfedgeMesh::face(tw));
+            nx.push_back(HalfedgeMesh::face(tw));
+          }
+        front.swap(nx);
+      }
+      if (found < 0) {
+        ++faces_without_cone;
+        continue;
+      }
+      if (!listed.insert(found).second) continue;
+      const double moved = (x.segment<2>(2 * dv[found_corner]) - scale * p.target_uv[found_corner]).norm();
+      std::ostringstream os;
+      os << (cause.empty() ? "" : ", ") << "v" << found << " (" << p.map->vertex_index_quarters[found] << "/4, moved "
+         << std::round(100 * moved) / 100 << ")";
+      cause += os.str();
+    }
+    if (!cause.empty()) cause = "; non-positive faces within 3 rings of cones " + cause;
+    if (faces_without_cone > 0) cause += "; " + std::to_string(faces_without_cone) + " non-positive faces away from cones";
+  }
   res.valid = res.validity.valid;
   if (res.valid) {
     res.outcome = "valid";
@@ -679,7 +765,7 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
             res.validity.num_non_integer_features + res.validity.num_unaligned_features >
         0)
       os << "; " << res.validity.summary();
-    res.outcome = os.str();
+    res.outcome = os.str() + cause;
   }
   return res;
 }
@@ -860,7 +946,8 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
       rep.num_rounding_solves = ar.solves;
       rep.num_stiffening_iterations = ar.stiffening_iterations;
       rep.num_merged_cones = ar.num_merged_cones;
-      rep.flips_after = ar.validity.num_non_positive_faces;
+      rep.flips_after = ar.validity.num_non_positive_faces - (opt.accept_collinear_faces ? ar.validity.num_collinear_faces : 0);
+      rep.num_collinear_faces = ar.validity.num_collinear_faces;
       rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return out;
     }

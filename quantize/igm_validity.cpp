@@ -27,12 +27,13 @@ std::string IgmValidity::summary() const {
      << " unaligned_features=" << num_unaligned_features
      << " non_integer_features=" << num_non_integer_features
      << " non_positive_faces=" << num_non_positive_faces << " (negative " << num_negative_faces
+     << ", collinear " << num_collinear_faces << ", coincident " << num_coincident_faces
      << ") bad_angle_sums=" << num_bad_angle_sums << " uv_area=" << uv_area;
   for (const auto& m : messages) os << "\n  " << m;
   return os.str();
 }
 
-IgmValidity check_integer_grid_map(const IntegerGridMap& igm, double tolerance_area) {
+IgmValidity check_integer_grid_map(const IntegerGridMap& igm, double tolerance_area, bool accept_collinear) {
   IgmValidity r;
   const int nf = igm.mesh.num_faces(), nv = igm.mesh.num_vertices();
   if (static_cast<int>(igm.corner_uv.size()) != 3 * nf)
@@ -109,8 +110,20 @@ IgmValidity check_integer_grid_map(const IntegerGridMap& igm, double tolerance_a
     const int s = core::orient2d_sign(p0, p1, p2);
     if (s <= 0) {
       ++r.num_non_positive_faces;
+      const bool coincident = s == 0 && (p0 == p1 || p1 == p2 || p2 == p0);
+      // a collinear face at a cone is not accepted: the cone's sectors must all be open (extract
+      // counts its outgoing directions there; alligator: boundary cone with a collapsed sector)
+      bool at_cone = false;
+      for (int c = 0; c < 3; ++c) at_cone |= igm.vertex_index_quarters[igm.mesh.triangles(f, c)] != 0;
       if (s < 0) ++r.num_negative_faces;
-      note("face " + std::to_string(f) + (s < 0 ? " is flipped" : " is degenerate"));
+      if (coincident) ++r.num_coincident_faces;
+      if (s == 0 && !coincident && !at_cone) {
+        ++r.num_collinear_faces;
+        if (accept_collinear) positive[f] = 1;  // angles 0, 0, pi enter the angle sums below
+      }
+      if (!(s == 0 && !coincident && !at_cone && accept_collinear))
+        note("face " + std::to_string(f) +
+             (s < 0 ? " is flipped" : coincident ? " is degenerate (coincident corners)" : " is degenerate (collinear)"));
     } else {
       positive[f] = 1;
     }
@@ -142,7 +155,8 @@ IgmValidity check_integer_grid_map(const IntegerGridMap& igm, double tolerance_a
 
   r.valid = r.num_inexact_transitions == 0 && r.num_bad_rotations == 0 && r.num_non_integer_cones == 0 &&
             r.num_unaligned_features == 0 && r.num_non_integer_features == 0 &&
-            r.num_non_positive_faces == 0 && r.num_bad_angle_sums == 0 && r.uv_area_deviation <= tolerance_area;
+            r.num_non_positive_faces == (accept_collinear ? r.num_collinear_faces : 0) &&
+            r.num_bad_angle_sums == 0 && r.uv_area_deviation <= tolerance_area;
   if (r.uv_area_deviation > tolerance_area) {
     std::ostringstream os;
     os << "uv area " << r.uv_area << " is not an integer";

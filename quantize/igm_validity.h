@@ -18,6 +18,10 @@ struct IgmValidity {
   int num_non_integer_features = 0;// aligned feature/boundary edges whose iso-value is not integer
   int num_non_positive_faces = 0;  // faces with exact orient2d <= 0
   int num_negative_faces = 0;      // of which strictly negative
+  int num_collinear_faces = 0;     // of which zero area with three distinct (collinear) corners and
+                                   // no cone corner: accepted with accept_collinear (extract handles
+                                   // them exactly)
+  int num_coincident_faces = 0;    // of which two or three corners coincide (never accepted)
   int num_bad_angle_sums = 0;      // vertices whose uv angle sum differs from the cone index
   double uv_area = 0.0;            // sum of signed uv areas (= expected quad count for an IGM)
   double uv_area_deviation = 0.0;  // |uv_area - round(uv_area)|
@@ -28,6 +32,11 @@ struct IgmValidity {
 };
 
 // tolerance_area: allowed |uv_area - round(uv_area)| (floating point sum of exact-ish areas).
-IgmValidity check_integer_grid_map(const IntegerGridMap& igm, double tolerance_area = 1e-6);
+// accept_collinear: zero-area faces with three distinct collinear corners do not invalidate the map
+// (a limit of positive triangles: the vertex angle sums, with 0 / pi at their corners, must still
+// match the cone indices; extract traces through them, issue 5 / note3); coincident corners,
+// collinear faces with a cone corner (a closed cone sector) and negative faces always do.
+IgmValidity check_integer_grid_map(const IntegerGridMap& igm, double tolerance_area = 1e-6,
+                                   bool accept_collinear = false);
 
 }  // namespace rsp::quantize

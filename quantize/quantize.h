@@ -50,8 +50,17 @@ struct QuantizeOptions {
                                    // chart, < 2.5 units apart) keep their continuous order once fixed,
                                    // >= 1 apart (no collapsed or flipped strips between feature lines)
   int feature_order_rings = 2;     // keep_feature_order: pairs within this many faces (same chart)
+  int cone_separation_rings = 1;    // separate_adjacent_cones also for cone pairs within this many faces
+                                    // in one chart (1: edge-adjacent pairs only, the old rule)
   int cone_separation_retries = 2;  // same-scale retries when adjacent cones round onto one grid point
                                     // (the second-nearest integer for one coordinate of one of them)
+  bool accept_collinear_faces = true;  // zero-area uv faces with three distinct collinear corners and no
+                                       // cone corner do not invalidate the IGM (angle sums still checked;
+                                       // extract handles them exactly); coincident corners always do
+  int repair_untangle_max_ring = 4;  // untangler after rounding (integers fixed): local passes on the
+                                     // 2-, 4-, 8-rings of the folds up to this ring (0: none)
+  bool repair_untangle_global = false;  // ... and a global pass (was always run; it never completed a
+                                        // repair in the census logs, and is the slow part of a failure)
   double integer_tolerance = 1e-6;  // max distance to an integer accepted before snapping
   bool untangle = true;             // untangle the input map (seamless + aligned kept exact) before
                                     // rounding and the rounded map (integers fixed) after it (6.4, 7)
@@ -90,7 +99,8 @@ struct QuantizeReport {
                                            // under the alignment constraints (feature_sectors.h)
   std::string untangle_summary;     // what the pre-rounding untangler did
   double untangle_seconds = 0.0;
-  int flips_after = 0;
+  int flips_after = 0;              // non-positive faces of the result other than accepted collinear ones
+  int num_collinear_faces = 0;      // zero-area faces with distinct collinear corners in the result
   double input_seam_residual = 0.0;
   double seconds = 0.0;
   std::vector<QuantizeAttempt> attempts;
