@@ -139,6 +139,15 @@ void check_output_mesh(Row& row) {
   } catch (const std::exception& e) {
     row.valid_quad_mesh = false;
     row.mesh_check = e.what();
+    return;
+  }
+  // Geometry: a topologically valid mesh whose vertices are far off the input is not a remesh of it
+  // (gmsh writes unplaced nodes at (1e21, 1e21, 1e21), which faces then use).
+  const double h = row.metrics.is_object() ? row.metrics.value("hausdorff", 0.0) : 0.0;
+  if (!std::isfinite(h) || h > kMaxHausdorffFraction) {
+    row.valid_quad_mesh = false;
+    row.mesh_check += "; vertices far off the input (Hausdorff distance " + std::to_string(h) +
+                      " of the bounding-box diagonal, limit " + std::to_string(kMaxHausdorffFraction) + ")";
   }
 }
 

@@ -47,7 +47,10 @@ Row peer_row(const std::string& model, const std::string& tool, int target_faces
              const std::string& log_path);
 Row skipped_row(const std::string& model, const std::string& tool, const std::string& note);
 
-// Re-reads an output OBJ and fills valid_quad_mesh / mesh_check.
+// Re-reads an output OBJ and fills valid_quad_mesh / mesh_check. Also invalid: a mesh whose
+// two-sided Hausdorff distance to the input (row.metrics "hausdorff", a fraction of the input's
+// bounding-box diagonal) is not finite or above kMaxHausdorffFraction.
+constexpr double kMaxHausdorffFraction = 0.5;
 void check_output_mesh(Row& row);
 
 // Last non-empty lines of a log file (for failure messages), joined by " | ".

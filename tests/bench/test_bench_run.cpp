@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "benchmarks/batch/metrics_tool.h"
+#include "benchmarks/batch/row.h"
 #include "benchmarks/batch/runner.h"
 #include "benchmarks/batch/speed.h"
 #include "core/mesh_generators.h"
@@ -75,6 +76,27 @@ TEST_F(BenchRun, MetricsToolMeasuresAPeerMeshWithOurCode) {
   const auto r = bench("metrics in.obj q.obj --target 6 --out m.json");
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(Json::parse(testing::slurp(at("m.json")))["num_faces"], 6);
+}
+
+TEST_F(BenchRun, AValidQuadMeshFarOffTheInputIsNotAValidRow) {
+  // gmsh writes unplaced nodes at (1e21, 1e21, 1e21) and uses them in faces: topologically a valid
+  // quad mesh, geometrically not a remesh of the input.
+  std::ofstream(at("in.obj")) << kCubeTriangles;
+  std::ofstream(at("q.obj")) << kCubeQuads;
+  std::string far = kCubeQuads;
+  far.replace(far.find("v 1 1 1\n"), 8, "v 1e21 1e21 1e21\n");
+  std::ofstream(at("far.obj")) << far;
+  Row good, bad;
+  good.output_path = at("q.obj");
+  good.metrics = metrics_for_files(at("in.obj"), at("q.obj"), 6);
+  check_output_mesh(good);
+  EXPECT_TRUE(good.valid_quad_mesh) << good.mesh_check;
+  bad.output_path = at("far.obj");
+  bad.metrics = metrics_for_files(at("in.obj"), at("far.obj"), 6);
+  EXPECT_GT(bad.metrics.value("hausdorff", 0.0), kMaxHausdorffFraction);
+  check_output_mesh(bad);
+  EXPECT_FALSE(bad.valid_quad_mesh);
+  EXPECT_NE(bad.mesh_check.find("vertices far off the input"), std::string::npos) << bad.mesh_check;
 }
 
 TEST_F(BenchRun, FailuresBecomeRowsWithStageAndErrorAndTheLoopGoesOn) {
