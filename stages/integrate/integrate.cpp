@@ -316,8 +316,8 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
   // d = (T_b - T_a) y + (x0_b - x0_a), contributing w r r^T to M and w r (mu - d0) to b; every
   // halfedge of face f is weighted by face_scale[f] * max(w, face_floor[f]) (1 and 0 except in flip
   // reweighting, below).
-  auto solve_energy = [&](const std::vector<double>& face_scale,
-                          const std::vector<double>& face_floor) -> Eigen::VectorXd {
+  auto solve_energy = [&](const std::vector<double>& face_scale, const std::vector<double>& face_floor,
+                          int& refinement_steps) -> Eigen::VectorXd {
     Eigen::VectorXd b = Eigen::VectorXd::Zero(nfree);
     std::vector<Eigen::Triplet<double>> trip;
     trip.reserve(8 * nh);
@@ -355,7 +355,7 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
     const Eigen::VectorXd y =
         solve_constrained_spd(m, b, dmat, Eigen::Map<const Eigen::VectorXd>(dvals.data(), nd), &stats,
                               options.schur_max_rows);
-    out.num_refinement_steps = stats.refinement_steps;
+    refinement_steps = stats.refinement_steps;
     return tmat * y + x0;
   };
   // Exact uv orientation of each face for a solution x (copies first, 2 per copy).
@@ -380,7 +380,7 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
   // which leaves the sliver's shape uncontrolled by the energy (S9, S26). Rounds stop when no fold is
   // left; the solution with the fewest folds is kept.
   std::vector<double> face_scale(nf, 1.0), face_floor(nf, 0.0);
-  Eigen::VectorXd x = solve_energy(face_scale, face_floor);
+  Eigen::VectorXd x = solve_energy(face_scale, face_floor, out.num_refinement_steps);
   std::vector<int> flipped = flipped_faces(x);
   out.flips_before_reweighting = static_cast<int>(flipped.size());
   for (int round = 0; round < options.flip_reweight_rounds && !flipped.empty(); ++round) {
@@ -401,12 +401,14 @@ Parameterization integrate_parameterization(const HalfedgeMesh& topo, const core
     }
     for (int f = 0; f < nf; ++f)
       if (mark[f]) face_scale[f] *= options.flip_reweight_factor, face_floor[f] = options.flip_reweight_min_weight;
-    Eigen::VectorXd xr = solve_energy(face_scale, face_floor);
+    int steps = 0;
+    Eigen::VectorXd xr = solve_energy(face_scale, face_floor, steps);
     std::vector<int> fr = flipped_faces(xr);
     ++out.flip_reweight_rounds;
-    if (fr.size() <= flipped.size()) {
+    if (fr.size() <= flipped.size()) {  // keep this solve (and its refinement count)
       x.swap(xr);
       flipped.swap(fr);
+      out.num_refinement_steps = steps;
     }
   }
   if (out.flip_reweight_rounds > 0)

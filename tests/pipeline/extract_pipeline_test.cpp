@@ -58,6 +58,17 @@ class ExtractPipelineTest : public ::testing::Test {
 };
 
 // Signed volume of a closed polygon mesh (fan-triangulated faces).
+// Sum of the signed uv areas of the map's triangles (= #quads of a valid IGM), computed here
+// independently of the extractor.
+double uv_area(const rsp::quantize::IntegerGridMap& igm) {
+  double area = 0.0;
+  for (int f = 0; f < igm.mesh.num_faces(); ++f) {
+    const Eigen::Vector2d a = igm.corner_uv[3 * f], b = igm.corner_uv[3 * f + 1], d = igm.corner_uv[3 * f + 2];
+    area += 0.5 * ((b - a).x() * (d - a).y() - (b - a).y() * (d - a).x());
+  }
+  return area;
+}
+
 double volume(const core::MatX3d& X, const std::vector<std::vector<int>>& faces) {
   double v = 0.0;
   for (const auto& f : faces)
@@ -172,12 +183,7 @@ TEST_F(ExtractPipelineTest, SpotOutputSatisfiesEveryInvariantWithAndWithoutSmoot
   EXPECT_EQ(c.euler_characteristic, 2);
   EXPECT_EQ(c.num_boundary_loops, topo.num_boundary_loops());
   // #quads = sum of the uv areas of the integer-grid map.
-  double uv_area = 0.0;
-  for (int f = 0; f < igm.mesh.num_faces(); ++f) {
-    const Eigen::Vector2d a = igm.corner_uv[3 * f], b = igm.corner_uv[3 * f + 1], d = igm.corner_uv[3 * f + 2];
-    uv_area += 0.5 * ((b - a).x() * (d - a).y() - (b - a).y() * (d - a).x());
-  }
-  EXPECT_NEAR(uv_area, q.num_quads(), 1e-6);
+  EXPECT_NEAR(uv_area(igm), q.num_quads(), 1e-6);
   // Valence at each cone from its index; every other interior vertex has valence 4.
   int cones = 0, cones_seen = 0;
   for (int v = 0; v < igm.mesh.num_vertices(); ++v) cones += !topo.is_boundary_vertex(v) && igm.vertex_index_quarters[v] != 0;
@@ -273,12 +279,7 @@ TEST_F(ExtractPipelineTest, AlligatorLongBoundaryLoopSatisfiesTheInvariants) {
   int boundary_vertices = 0;
   for (int v = 0; v < q.num_vertices(); ++v) boundary_vertices += c.on_boundary[v] != 0;
   EXPECT_GT(boundary_vertices, 256);  // one loop: as many edges as vertices
-  double uv_area = 0.0;
-  for (int f = 0; f < igm.mesh.num_faces(); ++f) {
-    const Eigen::Vector2d a = igm.corner_uv[3 * f], b = igm.corner_uv[3 * f + 1], d = igm.corner_uv[3 * f + 2];
-    uv_area += 0.5 * ((b - a).x() * (d - a).y() - (b - a).y() * (d - a).x());
-  }
-  EXPECT_NEAR(uv_area, q.num_quads(), 1e-6);
+  EXPECT_NEAR(uv_area(igm), q.num_quads(), 1e-6);
   int cones = 0, cones_seen = 0;
   for (int v = 0; v < igm.mesh.num_vertices(); ++v) cones += !topo.is_boundary_vertex(v) && igm.vertex_index_quarters[v] != 0;
   for (int v = 0; v < q.num_vertices(); ++v) {
