@@ -161,6 +161,7 @@ CliArgs parse_cli_args(const std::vector<std::string>& args) {
 int run_cli(const std::vector<std::string>& args) {
   std::string failed_stage;
   std::string output_for_report;
+  std::vector<StageRecord> finished;  // for the failure report
   try {
     CliArgs a = parse_cli_args(args);
     core::set_log_level(static_cast<core::LogLevel>(a.verbosity));
@@ -204,7 +205,11 @@ int run_cli(const std::vector<std::string>& args) {
     output_for_report = cfg.output;
     print_parameters(cfg);
 
+    const std::string report = report_path_for(cfg.output);
     RunResult result = run_pipeline(cfg, registry, a.run, [&](const StageRecord& r) {
+      finished.push_back(r);
+      // A run that is killed (time limit) still leaves a report of the stages it finished.
+      if (r.component < 0) write_report(report, running_report(cfg, finished));
       print_stage(r, registry.find_stage(r.stage));
       if (r.stage == "load" && r.summary.contains("surface_area")) {
         double area = r.summary["surface_area"].get<double>();
@@ -218,7 +223,6 @@ int run_cli(const std::vector<std::string>& args) {
                          ": each is remeshed on its own with the same target density (target.faces split by area)");
       }
     });
-    std::string report = report_path_for(cfg.output);
     if (result.output_written) {
       Json report_json = success_report(cfg, result);
       const bool has_metrics = result.output_stage == "extract";  // extract writes <stem>.metrics.json
@@ -245,6 +249,7 @@ int run_cli(const std::vector<std::string>& args) {
       }
       core::log_info("report    " + report);
     } else {
+      write_report(report, success_report(cfg, result));
       core::log_info("stopped after " + result.last_stage + " (--until); no output written");
       const StageRecord& last = result.stages.back();
       if (!last.cache_dir.empty()) core::log_info("artifact  " + last.cache_dir);
@@ -254,7 +259,7 @@ int run_cli(const std::vector<std::string>& args) {
     core::log_error("stage " + e.stage() + " failed: " + e.what());
     if (!output_for_report.empty()) {
       std::string report = report_path_for(output_for_report);
-      if (write_report(report, failure_report(e.stage(), e.code(), e.what()))) {
+      if (write_report(report, failure_report(e.stage(), e.code(), e.what(), finished))) {
         core::log_info("report    " + report);
       }
     }

@@ -12,14 +12,21 @@ std::string report_path_for(const std::string& output) {
   return (p.parent_path() / (p.stem().string() + ".report.json")).string();
 }
 
-Json success_report(const Config& config, const RunResult& result) {
+namespace {
+Json stage_records_json(const std::vector<StageRecord>& records) {
   Json stages = Json::array();
-  for (const auto& r : result.stages) {
+  for (const auto& r : records) {
     Json s = {{"stage", r.stage}, {"key", r.key}, {"cached", r.cached}, {"seconds", r.seconds},
               {"summary", r.summary}};
     if (!r.note.empty()) s["note"] = r.note;
     stages.push_back(s);
   }
+  return stages;
+}
+}  // namespace
+
+Json success_report(const Config& config, const RunResult& result) {
+  Json stages = stage_records_json(result.stages);
   Json j = {{"status", "ok"}, {"last_stage", result.last_stage}, {"stages", stages},
             {"config", config.to_json()}};
   if (!result.components.empty()) {  // several connected components (pipeline/components.h)
@@ -50,12 +57,28 @@ Json success_report(const Config& config, const RunResult& result) {
   return j;
 }
 
-Json failure_report(const std::string& stage, core::ErrorCode code, const std::string& message) {
-  return {{"status", "failed"},
-          {"stage", stage},
-          {"error", core::error_code_name(code)},
-          {"exit_code", core::exit_status(code)},
-          {"message", message}};
+Json running_report(const Config& config, const std::vector<StageRecord>& finished) {
+  std::vector<StageRecord> whole_mesh;
+  for (const auto& r : finished)
+    if (r.component < 0) whole_mesh.push_back(r);
+  return {{"status", "running"},
+          {"last_stage", whole_mesh.empty() ? std::string() : whole_mesh.back().stage},
+          {"stages", stage_records_json(whole_mesh)},
+          {"config", config.to_json()}};
+}
+
+Json failure_report(const std::string& stage, core::ErrorCode code, const std::string& message,
+                    const std::vector<StageRecord>& finished) {
+  Json j = {{"status", "failed"},
+            {"stage", stage},
+            {"error", core::error_code_name(code)},
+            {"exit_code", core::exit_status(code)},
+            {"message", message}};
+  std::vector<StageRecord> whole_mesh;  // per-component records are summarized by the failure message
+  for (const auto& r : finished)
+    if (r.component < 0) whole_mesh.push_back(r);
+  j["stages"] = stage_records_json(whole_mesh);
+  return j;
 }
 
 bool write_report(const std::string& path, const Json& report) {

@@ -16,6 +16,7 @@
 #include "benchmarks/batch/metrics_tool.h"
 #include "benchmarks/batch/runner.h"
 #include "benchmarks/batch/speed.h"
+#include "benchmarks/batch/stage_table.h"
 #include "core/error.h"
 #include "core/mesh_io.h"
 
@@ -44,6 +45,9 @@ const char* kUsage =
     "  rsp-bench merge OUT_DIR SUMMARY.json...\n"
     "      one summary from runs over parts of a model set (e.g. run in parallel), or of an ours-only\n"
     "      (--no-peers) and a peers-only (--no-ours) run; a later (model, tool) row replaces an earlier one\n"
+    "  rsp-bench stages RUN_DIR [--out FILE.md]\n"
+    "      per model of a run: features kept / dropped, cones, Newton iterations, max|G|, flips before /\n"
+    "      after, quads and the time of each stage (Markdown on stdout and in FILE)\n"
     "exit: 0 done (and gate passed), 1 gate failed, 64 usage, 65 bad input, 66 missing input,\n"
     "      70 internal, 74 I/O, 78 bad config\n";
 
@@ -246,6 +250,21 @@ int cmd_merge(Args& args) {
   std::fprintf(stderr, "rsp-bench: %zu models, %zu rows -> %s/summary.{md,csv,json}\n", s.models.size(), s.rows.size(), out.c_str());
   return 0;
 }
+int cmd_stages(Args& args) {
+  std::string run_dir, out;
+  while (args.more()) {
+    const std::string f = args.next();
+    if (f == "--out") out = args.value(f);
+    else if (f.rfind("--", 0) == 0) throw Error(ErrorCode::usage, "stages: unknown flag '" + f + "'");
+    else if (run_dir.empty()) run_dir = f;
+    else throw Error(ErrorCode::usage, "stages: one run directory expected, got also '" + f + "'");
+  }
+  if (run_dir.empty()) throw Error(ErrorCode::usage, "stages: no run directory");
+  const std::string md = stage_table_markdown(read_stage_table(run_dir));
+  if (!out.empty()) rsp::pipeline::write_text_file_atomic(out, md);
+  std::cout << md;
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -261,6 +280,7 @@ int main(int argc, char** argv) {
     if (cmd == "speed") return cmd_speed(args);
     if (cmd == "resample") return cmd_resample(args);
     if (cmd == "merge") return cmd_merge(args);
+    if (cmd == "stages") return cmd_stages(args);
     throw Error(ErrorCode::usage, "unknown command '" + cmd + "' (run, metrics, speed, resample, merge)");
   } catch (const Error& e) {
     std::fprintf(stderr, "rsp-bench: error: %s\n", e.what());

@@ -159,11 +159,6 @@ Row rsp_row(const std::string& model, int target_faces, const ProcessResult& p, 
   r.target_faces = target_faces;
   r.output_path = output;
   fill_process(r, p, time_limit);
-  if (!p.started || p.timed_out || p.signaled) {
-    const std::string tail = log_tail(log_path, 1);
-    if (!tail.empty()) r.message += "; last log line: " + tail;
-    return r;
-  }
   Json report;
   const bool have_report = read_json_file(report_path_for(output), report);
   if (have_report && report.is_object()) {
@@ -173,6 +168,16 @@ Row rsp_row(const std::string& model, int target_faces, const ProcessResult& p, 
           r.stage_seconds.emplace_back(s["stage"].get<std::string>(), s["seconds"].get<double>());
           r.cached_stages += s.value("cached", false) ? 1 : 0;
         }
+  }
+  if (!p.started || p.timed_out || p.signaled) {
+    // rsp-remesh rewrites its report after every stage: the killed run was in the stage after the last one.
+    if (have_report && report.value("status", "") == "running") {
+      const std::string last = report.value("last_stage", "");
+      r.message += "; finished stages up to " + (last.empty() ? std::string("none") : last);
+    }
+    const std::string tail = log_tail(log_path, 1);
+    if (!tail.empty()) r.message += "; last log line: " + tail;
+    return r;
   }
   if (p.exit_code == 0) {
     if (!have_report || report.value("status", "") != "ok") {

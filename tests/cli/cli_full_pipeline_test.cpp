@@ -131,6 +131,23 @@ TEST_F(CliFullPipelineTest, FailingStageExits1WithAFailureReport) {
   EXPECT_EQ(rep["stage"], "rsp");
   EXPECT_EQ(rep["exit_code"], 1);
   EXPECT_NE(rep["message"].get<std::string>().find("max|G| = "), std::string::npos);
+  // The stages that finished before rsp are in the report, with their summaries (what a failed
+  // batch row is diagnosed from: features kept, cones).
+  ASSERT_EQ(rep["stages"].size(), 3u) << rep.dump(2);
+  EXPECT_EQ(rep["stages"][0]["stage"], "load");
+  EXPECT_EQ(rep["stages"][2]["stage"], "frame_field");
+  EXPECT_TRUE(rep["stages"][2]["summary"].contains("num_cones")) << rep.dump(2);
+}
+
+TEST_F(CliFullPipelineTest, UntilRunWritesAnOkReportOfTheStagesItRan) {
+  CliRun r = rsp("--input sphere.obj --output s.obj --no-cache --until features");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(fs::exists(at("s.obj")));
+  const Json rep = Json::parse(slurp(at("s.report.json")));
+  EXPECT_EQ(rep["status"], "ok");
+  EXPECT_EQ(rep["last_stage"], "features");
+  ASSERT_EQ(rep["stages"].size(), 2u);
+  EXPECT_FALSE(rep.contains("output"));
 }
 
 }  // namespace
