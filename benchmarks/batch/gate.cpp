@@ -24,11 +24,29 @@ std::vector<ModelThresholds> parse_gate_thresholds(const Json& j, const std::str
     if (!it->is_object()) throw Error(ErrorCode::bad_config, source + ": models." + t.model + " must be an object");
     for (auto k = it->begin(); k != it->end(); ++k) {
       const std::string where = source + ": models." + t.model + "." + k.key();
-      double* field = k.key() == "median" ? &t.median : k.key() == "mean" ? &t.mean : k.key() == "p95" ? &t.p95
-                    : k.key() == "max" ? &t.max : k.key() == "hausdorff" ? &t.hausdorff : nullptr;
+      const std::string& key = k.key();
+      double* field = key == "median" ? &t.median : key == "mean" ? &t.mean : key == "p95" ? &t.p95
+                    : key == "max" ? &t.max : key == "hausdorff" ? &t.hausdorff : nullptr;
+      double* count = key == "max_rsp_iterations" ? &t.max_rsp_iterations
+                    : key == "max_integrate_flips" ? &t.max_integrate_flips
+                    : key == "min_quads" ? &t.min_quads : key == "max_quads" ? &t.max_quads : nullptr;
+      if (key == "min_scaled_jacobian") {
+        if (!k->is_number() || k->get<double>() < -1 || k->get<double>() > 1)
+          throw Error(ErrorCode::bad_config, where + ": must be a number in [-1, 1]");
+        t.min_scaled_jacobian = k->get<double>();
+        continue;
+      }
+      if (count) {
+        if (!k->is_number() || k->get<double>() < 0 || k->get<double>() != std::floor(k->get<double>()))
+          throw Error(ErrorCode::bad_config, where + ": must be a non-negative integer");
+        *count = k->get<double>();
+        continue;
+      }
       if (!field) {
-        if (k.key().rfind("measured", 0) == 0 || k.key() == "note") continue;  // documentation keys
-        throw Error(ErrorCode::bad_config, where + ": unknown key (known: median, mean, p95, max, hausdorff)");
+        if (key.rfind("measured", 0) == 0 || key == "note") continue;  // documentation keys
+        throw Error(ErrorCode::bad_config, where + ": unknown key (known: median, mean, p95, max, hausdorff, "
+                                                   "max_rsp_iterations, max_integrate_flips, min_quads, max_quads, "
+                                                   "min_scaled_jacobian)");
       }
       if (!k->is_number() || k->get<double>() <= 0)
         throw Error(ErrorCode::bad_config, where + ": must be a positive number");
@@ -78,6 +96,27 @@ GateResult evaluate_gate(const Summary& s, const std::vector<ModelThresholds>& t
     check("mean", r->angle("mean"), t.mean);
     check("p95", r->angle("p95"), t.p95);
     check("max", r->angle("max"), t.max);
+    auto count_at_most = [&](const char* what, double value, double limit) {
+      if (limit < 0) return;
+      if (std::isnan(value) || value > limit) {
+        std::ostringstream m;
+        m << t.model << ": " << what << " " << value << " > " << limit;
+        g.failures.push_back(m.str());
+      }
+    };
+    count_at_most("rsp Newton iterations", r->fact("rsp_iterations"), t.max_rsp_iterations);
+    count_at_most("flipped triangles after integrate", r->fact("integrate_flips"), t.max_integrate_flips);
+    count_at_most("quads", r->num("num_faces"), t.max_quads);
+    if (t.min_quads >= 0 && !(r->num("num_faces") >= t.min_quads)) {
+      std::ostringstream m;
+      m << t.model << ": quads " << r->num("num_faces") << " < " << t.min_quads;
+      g.failures.push_back(m.str());
+    }
+    if (t.min_scaled_jacobian >= -1 && !(r->num("scaled_jacobian_min") >= t.min_scaled_jacobian)) {
+      std::ostringstream m;
+      m << t.model << ": scaled Jacobian min " << r->num("scaled_jacobian_min") << " < " << t.min_scaled_jacobian;
+      g.failures.push_back(m.str());
+    }
     if (t.hausdorff >= 0 && !(r->num("hausdorff") <= t.hausdorff)) {
       std::ostringstream m;
       m << t.model << ": Hausdorff " << r->num("hausdorff") << " > threshold " << t.hausdorff;

@@ -2,7 +2,9 @@
 // model did not succeed, is not a valid pure quad mesh, changed its Euler characteristic, or has a
 // corner-angle statistic above its threshold.
 // Thresholds file (JSON): {"models": {"NAME": {"median": x, "mean": y, "p95": z, "max": w,
-//   "hausdorff": h}, ...}, ...other keys ignored (documentation)}; every statistic is optional.
+//   "hausdorff": h, "max_rsp_iterations": n, "max_integrate_flips": n, "min_quads": n, "max_quads": n,
+//   "min_scaled_jacobian": s}, ...}, ...other keys ignored (documentation)}; every key is optional.
+// The counts come from the stage summaries of the run's report.json (Row::stage_facts).
 #pragma once
 #include <string>
 #include <vector>
@@ -14,6 +16,8 @@ namespace rsp::pipeline::bench {
 struct ModelThresholds {
   std::string model;
   double median = -1, mean = -1, p95 = -1, max = -1, hausdorff = -1;  // < 0: not checked
+  double max_rsp_iterations = -1, max_integrate_flips = -1, min_quads = -1, max_quads = -1;  // < 0: not checked
+  double min_scaled_jacobian = -2;  // < -1: not checked (a scaled Jacobian is in [-1, 1])
 };
 
 struct GateResult {

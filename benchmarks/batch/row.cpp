@@ -64,6 +64,11 @@ double Row::angle(const char* key) const {
   return it != a->end() && it->is_number() ? it->get<double>() : kNaN;
 }
 
+double Row::fact(const char* key) const {
+  auto it = stage_facts.find(key);
+  return it != stage_facts.end() && it->is_number() ? it->get<double>() : kNaN;
+}
+
 int Row::faces() const {
   const double f = num("num_faces");
   return std::isnan(f) ? 0 : static_cast<int>(f);
@@ -84,6 +89,7 @@ Json Row::to_json() const {
             {"wall_seconds", wall_seconds}, {"cpu_seconds", cpu_seconds},
             {"peak_rss_mb", peak_rss_mb},   {"stage_seconds", st},
             {"cached_stages", cached_stages},
+            {"stage_facts", stage_facts},
             {"metrics", metrics}};
   if (!stage.empty()) j["stage"] = stage;
   if (!error.empty()) j["error"] = error;
@@ -112,6 +118,7 @@ Row Row::from_json(const Json& j) {
   r.cpu_seconds = j.value("cpu_seconds", 0.0);
   r.peak_rss_mb = j.value("peak_rss_mb", 0.0);
   r.cached_stages = j.value("cached_stages", 0);
+  r.stage_facts = j.value("stage_facts", Json::object());
   r.output_path = j.value("output", "");
   return r;
 }
@@ -167,6 +174,21 @@ Row rsp_row(const std::string& model, int target_faces, const ProcessResult& p, 
         if (s.contains("stage") && s.contains("seconds")) {
           r.stage_seconds.emplace_back(s["stage"].get<std::string>(), s["seconds"].get<double>());
           r.cached_stages += s.value("cached", false) ? 1 : 0;
+          const Json sum = s.value("summary", Json::object());
+          auto copy = [&](const char* from, const char* to) {
+            if (sum.is_object() && sum.contains(from) && sum[from].is_number()) r.stage_facts[to] = sum[from];
+          };
+          const std::string name = s["stage"].get<std::string>();
+          if (name == "rsp") {
+            copy("iterations", "rsp_iterations");
+            copy("max_residual", "rsp_max_residual");
+          } else if (name == "integrate") {
+            copy("flipped_triangles", "integrate_flips");
+          } else if (name == "quantize") {
+            copy("flips_before", "quantize_flips_before");
+            copy("expected_quads", "expected_quads");
+            copy("scale_steps", "scale_steps");
+          }
         }
   }
   if (!p.started || p.timed_out || p.signaled) {

@@ -25,6 +25,9 @@ struct Row {
   std::string mesh_check;         // its summary line
   std::vector<std::pair<std::string, double>> stage_seconds;  // report.json order
   int cached_stages = 0;          // stages read from the cache (their times are load times)
+  // A few numbers from the stage summaries of report.json (rsp-remesh rows): rsp_iterations,
+  // rsp_max_residual, integrate_flips, quantize_flips_before, expected_quads, scale_steps.
+  Json stage_facts = Json::object();
   double wall_seconds = 0.0, cpu_seconds = 0.0, peak_rss_mb = 0.0;
   std::string output_path;
 
@@ -32,6 +35,7 @@ struct Row {
   // Metric accessors (NaN when absent).
   double num(const char* key) const;
   double angle(const char* key) const;  // angle_deviation_deg.<key>: median, mean, p95, max
+  double fact(const char* key) const;   // stage_facts.<key> (NaN when absent)
   int faces() const;
   int irregular() const;                // interior + boundary irregular vertices
   Json to_json() const;

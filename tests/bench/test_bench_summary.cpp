@@ -193,6 +193,32 @@ TEST(BenchGate, PassesUnderThresholdsAndNamesEveryViolation) {
   EXPECT_EQ(g.failures[3], "Z: not in the run");
 }
 
+TEST(BenchGate, StageCountsQuadRangeAndScaledJacobian) {
+  Summary s = three_models();
+  s.rows[0].stage_facts = {{"rsp_iterations", 9}, {"integrate_flips", 2}};  // A: 1100 quads, SJ min 0.5
+  const auto ok = parse_gate_thresholds(
+      Json::parse(R"({"models": {"A": {"max_rsp_iterations": 9, "max_integrate_flips": 2, "min_quads": 1100,
+                                       "max_quads": 1100, "min_scaled_jacobian": 0.5}}})"), "g.json");
+  EXPECT_TRUE(evaluate_gate(s, ok).passed);
+  const auto tight = parse_gate_thresholds(
+      Json::parse(R"({"models": {"A": {"max_rsp_iterations": 8, "max_integrate_flips": 1, "min_quads": 1101,
+                                       "min_scaled_jacobian": 0.6},
+                                 "B": {"max_rsp_iterations": 20, "max_quads": 899}}})"), "g.json");
+  const GateResult g = evaluate_gate(s, tight);
+  EXPECT_FALSE(g.passed);
+  ASSERT_EQ(g.failures.size(), 6u);
+  EXPECT_EQ(g.failures[0], "A: rsp Newton iterations 9 > 8");
+  EXPECT_EQ(g.failures[1], "A: flipped triangles after integrate 2 > 1");
+  EXPECT_EQ(g.failures[2], "A: quads 1100 < 1101");
+  EXPECT_EQ(g.failures[3], "A: scaled Jacobian min 0.5 < 0.6");
+  EXPECT_EQ(g.failures[4], "B: rsp Newton iterations nan > 20");  // no rsp summary: not a pass
+  EXPECT_EQ(g.failures[5], "B: quads 900 > 899");
+  EXPECT_THROW(parse_gate_thresholds(Json::parse(R"({"models": {"A": {"max_integrate_flips": 1.5}}})"), "g.json"),
+               core::Error);
+  EXPECT_THROW(parse_gate_thresholds(Json::parse(R"({"models": {"A": {"min_scaled_jacobian": 2}}})"), "g.json"),
+               core::Error);
+}
+
 TEST(BenchGate, InvalidMeshOrChangedTopologyFails) {
   Summary s = three_models();
   s.rows[0].valid_quad_mesh = false;
