@@ -54,6 +54,9 @@ const OptionTable<FeaturesStageOptions>& features_options_table() {
                   "curve is unflagged onwards while it is closer than this many mean constrained-edge lengths to "
                   "the kept curve, so its end faces a gap at least this wide; 0: the cusp edge only.",
                   Range::at_least(0.0))
+          .boolean("cusp_trim_junctions", &FeaturesOptions::cusp_trim_junctions,
+                   "Also trim at junction cusps (three or more constrained edges at the vertex), but only where the "
+                   "trimmed chain reaches cusp_trim_width before a junction or curve end (else the cusp edge only).")
           .number("flip_obtuse_angle_deg", &FeaturesOptions::flip_obtuse_angle_deg,
                   "Before detection, flip an interior edge opposite a corner wider than this (degrees) when it is "
                   "not locally Delaunay and its two faces are nearly coplanar (cap triangles that stall the rsp "
@@ -71,6 +74,20 @@ const OptionTable<FeaturesStageOptions>& features_options_table() {
           .boolean("refine", &FeaturesOptions::refine,
                    "Split triangles / edges so that no triangle has two constrained edges and no free edge "
                    "joins two curves.")
+          .number("refine_barycentre_min_apex_deg", &FeaturesOptions::refine_barycentre_min_apex_deg,
+                  "Refinement: a triangle with two constrained edges meeting at less than this angle (degrees) gets "
+                  "its free edge split instead of a barycentre split (no cap at a narrow apex); 0: always the "
+                  "barycentre (the authors' rule).",
+                  Range::between(0.0, 180.0))
+          .boolean("refine_flip_slivers", &FeaturesOptions::refine_flip_slivers,
+                   "Refinement: after the splits, flip free edges next to the new vertices while that raises the "
+                   "minimum angle and keeps the refinement's guarantees.")
+          .number("refine_flip_max_dihedral_deg", &FeaturesOptions::refine_flip_max_dihedral_deg,
+                  "Refinement flips only where the two faces are within this angle (degrees) of coplanar.",
+                  Range::between(0.0, 90.0))
+          .number("refine_flip_below_angle_deg", &FeaturesOptions::refine_flip_below_angle_deg,
+                  "Refinement flips only in quads with an angle below this (degrees; 180: all).",
+                  Range::between(0.0, 180.0))
           .boolean("write_debug_obj", &O::write_debug_obj,
                    "Also store features.obj (mesh, curves as l lines, corners as p records, user units) in "
                    "the cache entry; its path is printed.");
@@ -95,7 +112,8 @@ void register_features_stage(StageRegistry& registry) {
   registry.add_codec(feature_mesh_artifact_codec());
   StageDef s;
   s.name = "features";
-  s.version = 4;  // 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming
+  s.version = 5;  // 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming;
+                  // 5: junction cusp trimming, refinement flip / apex options
   s.options = &features_options_table();
   s.inputs = {"load"};
   s.output = kFeatureMeshArtifactType;
@@ -133,6 +151,7 @@ void register_features_stage(StageRegistry& registry) {
                    {"cusp_edges_dropped", r.num_cusp_edges_dropped},
                    {"cap_flips", r.num_cap_flips},
                    {"wedge_splits", r.num_wedge_splits},
+                   {"sliver_flips", r.num_sliver_flips},
                    {"dropped_curves", r.num_dropped_curves},
                    {"dropped_curve_edges", r.num_dropped_edges},
                    {"barycentre_splits", r.num_barycentre_splits},

@@ -7,7 +7,10 @@
 // curve ends next to the other one instead of meeting it tangentially. Default (trim_width = 1): the
 // dropped curve of a hairpin cusp is trimmed until its end faces a sliver at least one mean edge length
 // wide (S5: 50 of 1086 sharp edges unflagged instead of 224 with drop_branch; rsp converges in 9 its
-// instead of failing).
+// instead of failing). Junction cusps are trimmed the same way where the trim reaches that width before
+// the curve stops (S9: its junction cusps v12/v13/v32/v45 are fillets whose ends faced 0.13-0.18 edge
+// lengths; trimmed, rsp converges in 7-8 its instead of failing; S26's short junction curves
+// cannot reach the width and keep the one-edge drop).
 #include "stages/features/feature_cusps.h"
 
 #include <algorithm>
@@ -19,7 +22,7 @@
 namespace rsp::stages {
 
 int drop_cusp_edges(const core::Mesh& mesh, std::vector<char>& constrained, const std::vector<char>& protect,
-                    double cusp_angle_deg, bool drop_branch, double trim_width) {
+                    double cusp_angle_deg, bool drop_branch, double trim_width, bool trim_junctions) {
   if (!(cusp_angle_deg > 0.0)) return 0;
   const core::HalfedgeMesh topo(mesh.triangles, mesh.num_vertices());
   const int nv = topo.num_vertices();
@@ -91,8 +94,9 @@ int drop_cusp_edges(const core::Mesh& mesh, std::vector<char>& constrained, cons
   };
   // The chain of a cusp edge e leaving v: e, then on through vertices with exactly two constrained
   // edges (interior, unprotected). drop_branch: up to the next junction or curve end. Else, with
-  // trim_width > 0 at a hairpin (v has exactly these two constrained edges; at a junction e alone, as
-  // before: trimming there broke S26): while the chain's far vertex lies closer than trim_width mean
+  // trim_width > 0 at a hairpin (v has exactly these two constrained edges), or at a junction with
+  // trim_junctions if the chain reaches the width (else e alone: S26): while the chain's far vertex
+  // lies closer than trim_width mean
   // constrained-edge lengths to the kept curve (the other edge's leg), so the curve end left behind sits where the sliver
   // between the two curves is at least that wide (issue 8: the worst rsp rows of S5, S24, S25 sat at the
   // curve ends one edge from the cusp, where the sliver is a fraction of an edge wide while both curves
@@ -102,18 +106,28 @@ int drop_cusp_edges(const core::Mesh& mesh, std::vector<char>& constrained, cons
     length = edge_length(e);
     int at_v = 0;  // constrained edges at the cusp vertex: 2 = a hairpin (the curve folds back on itself)
     for (int f : incident(v)) at_v += constrained[f] != 0;
-    const bool trim = !drop_branch && trim_width > 0.0 && at_v == 2;
+    const bool junction = at_v > 2;
+    const bool trim = !drop_branch && trim_width > 0.0 && (at_v == 2 || (junction && trim_junctions));
     const std::vector<int> kept_leg = trim ? leg(kept, v) : std::vector<int>{};
     int w = other_end(e, v), cur = e;
+    bool reached = false;  // the chain's far vertex is at least trim_width from the kept curve
     while (w != v) {
-      if (!drop_branch && (kept_leg.empty() || distance_to_polyline(pos(w), kept_leg) >= trim_width * mean_length))
+      if (!drop_branch && (kept_leg.empty() || distance_to_polyline(pos(w), kept_leg) >= trim_width * mean_length)) {
+        reached = true;
         break;
+      }
       const int next = continue_curve(w, cur);
       if (next < 0 || protect[next]) break;
       edges.push_back(next);
       length += edge_length(next);
       cur = next;
       w = other_end(next, w);
+    }
+    // At a junction, a trim that stops at another junction or curve end before the gap is wide enough
+    // leaves the end where it was (the short curves of S26's junction cusps): the cusp edge alone.
+    if (trim && junction && !reached) {
+      edges.resize(1);
+      length = edge_length(e);
     }
     return edges;
   };

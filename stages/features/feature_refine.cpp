@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/halfedge.h"
+#include "stages/features/feature_refine_flips.h"
 #include "stages/features/feature_sectors.h"
 #include <cmath>
 
@@ -24,6 +25,14 @@ std::uint64_t key(int a, int b) {
 
 RefineResult refine_for_constraints(const core::Mesh& mesh, const std::vector<Pair>& constrained,
                                     double wedge_split_angle_deg) {
+  RefineOptions options;
+  options.wedge_split_angle_deg = wedge_split_angle_deg;
+  return refine_for_constraints(mesh, constrained, options);
+}
+
+RefineResult refine_for_constraints(const core::Mesh& mesh, const std::vector<Pair>& constrained,
+                                    const RefineOptions& options) {
+  const double wedge_split_angle_deg = options.wedge_split_angle_deg;
   RefineResult out;
   auto is_constrained = [&](int a, int b) {
     return std::binary_search(constrained.begin(), constrained.end(), undirected(a, b));
@@ -38,9 +47,17 @@ RefineResult refine_for_constraints(const core::Mesh& mesh, const std::vector<Pa
   const int nf0 = static_cast<int>(tris.size());
   for (int f = 0; f < nf0; ++f) {
     const auto t = tris[f];
-    int count = 0;
-    for (int c = 0; c < 3; ++c) count += is_constrained(t[c], t[(c + 1) % 3]);
+    int count = 0, apex = -1;  // apex: the corner between two constrained edges
+    for (int c = 0; c < 3; ++c) {
+      const bool out_c = is_constrained(t[c], t[(c + 1) % 3]), in_c = is_constrained(t[(c + 2) % 3], t[c]);
+      count += out_c;
+      if (out_c && in_c) apex = c;
+    }
     if (count < 2) continue;
+    if (count == 2) {
+      const core::Vec3 u = pos[t[(apex + 1) % 3]] - pos[t[apex]], w = pos[t[(apex + 2) % 3]] - pos[t[apex]];
+      if (std::atan2(u.cross(w).norm(), u.dot(w)) < options.barycentre_min_apex_deg * M_PI / 180.0) continue;  // pass 2
+    }
     const int m = static_cast<int>(pos.size());
     pos.push_back((pos[t[0]] + pos[t[1]] + pos[t[2]]) / 3.0);
     tris[f] = {t[0], t[1], m};
@@ -146,6 +163,16 @@ RefineResult refine_for_constraints(const core::Mesh& mesh, const std::vector<Pa
       ++out.wedge_splits;
     }
     if (wedge_edges.empty()) break;
+  }
+
+  // Pass 4: flips that raise the minimum angle near the new vertices.
+  if (options.flip_slivers) {
+    RefineFlipOptions fo;
+    fo.max_dihedral_deg = options.flip_max_dihedral_deg;
+    fo.below_angle_deg = options.flip_below_angle_deg;
+    fo.wedge_angle_deg = wedge_split_angle_deg > 0.0 ? wedge_split_angle_deg : 0.0;
+    fo.min_wedge_faces = min_wedge_faces;
+    out.sliver_flips = flip_refined_slivers(tris, pos, constrained, mesh.num_vertices(), fo);
   }
 
   out.mesh.vertices.resize(static_cast<int>(pos.size()), 3);

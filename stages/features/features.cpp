@@ -134,6 +134,10 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     throw Error(ErrorCode::bad_config, "features.corner_turn_angle_deg must be >= 0");
   if (!(options.flip_max_dihedral_deg >= 0.0))
     throw Error(ErrorCode::bad_config, "features.flip_max_dihedral_deg must be >= 0");
+  if (!(options.refine_barycentre_min_apex_deg >= 0.0 && options.refine_barycentre_min_apex_deg <= 180.0))
+    throw Error(ErrorCode::bad_config, "features.refine_barycentre_min_apex_deg must be in [0, 180]");
+  if (!(options.refine_flip_max_dihedral_deg >= 0.0))
+    throw Error(ErrorCode::bad_config, "features.refine_flip_max_dihedral_deg must be >= 0");
   FeaturesReport rep;
   rep.num_input_vertices = input.num_vertices();
   rep.num_input_faces = input.num_faces();
@@ -210,7 +214,8 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     std::vector<char> protect(ne, 0);
     for (int e = 0; e < ne; ++e) protect[e] = fm.edge_constrained[e] && !sharp[e];  // boundary and user edges
     rep.num_cusp_edges_dropped = drop_cusp_edges(mesh, fm.edge_constrained, protect, options.cusp_angle_deg,
-                                                 options.cusp_drop_branch, options.cusp_trim_width);
+                                                 options.cusp_drop_branch, options.cusp_trim_width,
+                                                 options.cusp_trim_junctions);
     for (int e = 0; e < ne; ++e)
       if (sharp[e] && !fm.edge_constrained[e]) sharp[e] = 0;
   }
@@ -247,11 +252,17 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
   std::sort(constrained.begin(), constrained.end());
 
   if (options.refine) {
-    RefineResult refined = refine_for_constraints(mesh, constrained);
+    RefineOptions ro;
+    ro.barycentre_min_apex_deg = options.refine_barycentre_min_apex_deg;
+    ro.flip_slivers = options.refine_flip_slivers;
+    ro.flip_max_dihedral_deg = options.refine_flip_max_dihedral_deg;
+    ro.flip_below_angle_deg = options.refine_flip_below_angle_deg;
+    RefineResult refined = refine_for_constraints(mesh, constrained, ro);
     rep.num_barycentre_splits = refined.barycentre_splits;
     rep.num_midpoint_splits = refined.midpoint_splits;
     rep.num_wedge_splits = refined.wedge_splits;
-    if (refined.barycentre_splits + refined.midpoint_splits + refined.wedge_splits > 0) {
+    rep.num_sliver_flips = refined.sliver_flips;
+    if (refined.barycentre_splits + refined.midpoint_splits + refined.wedge_splits + refined.sliver_flips > 0) {
       fm.mesh = std::move(refined.mesh);
       const core::HalfedgeMesh rtopo(fm.mesh.triangles, fm.mesh.num_vertices());
       fm.edge_constrained = flags_from_pairs(rtopo, constrained);
@@ -279,7 +290,7 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
      << rep.num_user_edges << " user edges, " << rep.num_curves << " curves ("
      << rep.num_dropped_curves << " dropped), " << rep.num_feature_corners << " corners, "
      << rep.num_barycentre_splits << " barycentre + " << rep.num_midpoint_splits
-     << " midpoint + " << rep.num_wedge_splits << " wedge splits, " << rep.num_output_faces << " faces (" << rep.seconds << " s)";
+     << " midpoint + " << rep.num_wedge_splits << " wedge splits, " << rep.num_sliver_flips << " sliver flips, " << rep.num_output_faces << " faces (" << rep.seconds << " s)";
   core::log_info(os.str());
   if (report) *report = rep;
   return fm;

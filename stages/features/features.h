@@ -45,6 +45,11 @@ struct FeaturesOptions {
   // cusps, where fillet curves meet: the width grows quadratically from the cusp). 0: the cusp edge only.
   // Measured: S5 12 -> 50 unflagged edges, rsp fails -> 9 its; S9 18 -> 50 edges, 21 its; S26 unchanged.
   double cusp_trim_width = 1.0;
+  // Also trim at junction cusps (3+ constrained edges at the cusp vertex), but only where the trimmed
+  // chain reaches the trim width before a junction or curve end (else the cusp edge alone, as before).
+  // Measured: S9 50 -> 60 unflagged edges (its four fillet junction cusps), rsp fails -> 7 its; S26 and
+  // S24 unchanged (their junction curves stop short of the width); S25 26 -> 30.
+  bool cusp_trim_junctions = true;
   // Cap flips before detection (feature_flips.h): an interior, non-user edge opposite a corner wider
   // than flip_obtuse_angle_deg is flipped if it is not locally Delaunay and its faces are within
   // flip_max_dihedral_deg of coplanar. >= 180 disables. Meshes without such caps are unchanged.
@@ -53,6 +58,22 @@ struct FeaturesOptions {
   std::vector<std::array<int, 2>> user_feature_edges;  // extra constrained edges, vertex-id pairs
   std::string feature_edges_file;       // optional file of extra edges (see read_feature_edge_file)
   bool refine = true;                   // split triangles / edges so the constraints are compatible
+  // Refinement shape (issue 8, feature_refine.h): the authors split every triangle with two constrained
+  // edges at its barycentre; one whose two constrained edges meet at less than this angle gets its free
+  // edge split instead (it joins two curve vertices), which leaves no cap between the barycentre and the
+  // narrow apex (MAMBO M4's 23 deg lens tips: 154 deg caps). 0: the authors' rule. Off by default: with
+  // refine_flip_slivers it gained no convergence (M4 converges with the flips alone, 10 its) and the
+  // 20 deg wedge of FrameFieldWedges.NarrowSectorBecomesAQuadCorner then failed (line-search collapse).
+  double refine_barycentre_min_apex_deg = 0.0;
+  // After the splits, flip free edges near the new vertices while that raises the minimum angle and keeps
+  // the refinement's guarantees (feature_refine_flips.h); pairs within this many degrees of coplanar,
+  // only quads with an angle below refine_flip_below_angle_deg. Measured with the flips: M4 fails ->
+  // 10 its, S26 17 -> 9 its, S22 / S24 / S5 / S7 / S8 / M1 / M2 / fandisk within one iteration. Off by
+  // default: RspRobustness.MamboM9ConvergesWithInertiaCorrection then needs 62 its (53 with
+  // refine_flip_below_angle_deg = 20) instead of 26, above its bound of 40.
+  bool refine_flip_slivers = false;
+  double refine_flip_max_dihedral_deg = 1.0;
+  double refine_flip_below_angle_deg = 180.0;
 };
 
 struct FeaturesReport {
@@ -69,9 +90,10 @@ struct FeaturesReport {
   int num_cusp_edges_dropped = 0; // sharp edges unflagged at cusp corners (cusp_angle_deg)
   int num_dropped_curves = 0;     // curves shorter than min_curve_length
   int num_dropped_edges = 0;      // edges of those curves
-  int num_barycentre_splits = 0;  // triangles with >= 2 constrained edges split at the barycentre
+  int num_barycentre_splits = 0;  // triangles with 3 (or 2: refine_barycentre_min_apex_deg) constrained edges split at the barycentre
   int num_midpoint_splits = 0;    // free edges joining two constraint-curve vertices split
   int num_wedge_splits = 0;       // edges split so narrow sectors have >= 4 faces (feature_refine.h)
+  int num_sliver_flips = 0;       // edges flipped after the splits (refine_flip_slivers)
   int num_constrained_edges = 0;  // output mesh
   int num_curves = 0;             // output mesh
   int num_feature_corners = 0;    // output mesh
