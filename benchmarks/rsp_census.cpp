@@ -8,7 +8,14 @@
 //   --diagnose: on failure, the worst rows with the feature sectors (angle/faces[fixed]) at their vertices
 //   --sectors: only print the smallest sectors between constrained edges (no solve)
 //   --expansion: RspOptions::step_expansion = true (step expansion in the authors' rule)
-//   --inertia: RspOptions::inertia_correction = true (inertia-corrected merit steps when the Newton step fails the test)
+//   --inertia: RspOptions::inertia_correction = true (inertia test of every Newton step from the first iteration)
+//   --no-inertia-fallback: RspOptions::inertia_fallback = false (the merit fallback without its inertia-tested
+//     escalation: the solver of session 4)
+//   --no-early-stop: RspOptions::stall_stop_iterations = 0 (run to max_iterations however slow the progress)
+//   --no-inertia: RspOptions::inertia_correction = false
+//   --session4: the solver of session 4 (inertia_correction, inertia_fallback, second_order_correction and
+//     full_dual_step off, no early stop): a baseline in the same binary
+//   --random-start SEED: u, v uniform in [-1, 1] (std::mt19937(SEED)), theta = 0 (paper 6.2 / Fig. 21 start)
 //   --no-pin-odd-cones, --cusp-angle DEG, --flip-obtuse DEG, --cusp-branch: RspOptions::pin_odd_cones =
 //     false, FeaturesOptions::cusp_angle_deg / flip_obtuse_angle_deg / cusp_drop_branch = true (diagnostics)
 //   --write-features DIR: writes DIR/<mesh>.features.obj (stages::write_feature_obj)
@@ -25,6 +32,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -54,6 +62,11 @@ struct Flags {
   bool no_pin = false;        // RspOptions::pin_odd_cones = false (diagnostics)
   bool expansion = false;     // RspOptions::step_expansion = true
   bool inertia = false;       // RspOptions::inertia_correction = true
+  bool no_inertia_fallback = false;  // RspOptions::inertia_fallback = false
+  bool no_early_stop = false;        // RspOptions::stall_stop_iterations = 0
+  bool no_inertia = false;           // RspOptions::inertia_correction = false
+  bool session4 = false;             // the session-4 solver (see the header)
+  int random_start = -1;             // >= 0: random u, v start with this seed
   double cusp_angle = -1;     // >= 0: FeaturesOptions::cusp_angle_deg
   double flip_obtuse = -1;    // >= 0: FeaturesOptions::flip_obtuse_angle_deg
   bool cusp_branch = false;   // FeaturesOptions::cusp_drop_branch = true
@@ -183,7 +196,9 @@ std::string fallback_name(const stages::RspSolution& sol) {
   double max_extra = 0;
   for (const auto& it : sol.log) max_extra = std::max(max_extra, it.extra_proximal);
   char buf[96];
-  std::snprintf(buf, sizeof buf, "merit LS %d steps%s", sol.merit_steps, max_extra > 0 ? " + proximal increase" : "");
+  char inertia[48] = "";
+  if (sol.inertia_corrections > 0) std::snprintf(inertia, sizeof inertia, " (%d inertia-tested)", sol.inertia_corrections);
+  std::snprintf(buf, sizeof buf, "merit LS %d steps%s%s", sol.merit_steps, inertia, max_extra > 0 ? " + proximal increase" : "");
   return buf;
 }
 
@@ -268,11 +283,25 @@ void census_mesh(const std::string& name, const core::Mesh& mesh, double t_load,
     if (flags.no_pin) ro.pin_odd_cones = false;
     if (flags.expansion) ro.step_expansion = true;
     if (flags.inertia) ro.inertia_correction = true;
+    if (flags.no_inertia_fallback) ro.inertia_fallback = false;
+    if (flags.no_early_stop) ro.stall_stop_iterations = 0;
+    if (flags.no_inertia) ro.inertia_correction = false;
+    if (flags.session4) {
+      ro.inertia_correction = ro.inertia_fallback = ro.second_order_correction = ro.full_dual_step = false;
+      ro.stall_stop_iterations = 0;
+    }
+    std::vector<double> x0;
+    if (flags.random_start >= 0) {
+      std::mt19937 rng(static_cast<unsigned>(flags.random_start));
+      std::uniform_real_distribution<double> unit(-1.0, 1.0);
+      x0.assign(2 * topo.num_vertices() + topo.num_faces(), 0.0);
+      for (int k = 0; k < 2 * topo.num_vertices(); ++k) x0[k] = unit(rng);
+    }
     ro.throw_on_failure = !flags.diagnose;
     if (flags.max_iterations > 0) ro.max_iterations = flags.max_iterations;
     t0 = Clock::now();
     const double c0 = cpu_seconds();
-    const stages::RspSolution sol = stages::solve_rsp(topo, geom, field, fm.edge_constrained, ro);
+    const stages::RspSolution sol = stages::solve_rsp(topo, geom, field, fm.edge_constrained, ro, {}, x0);
     t_rsp = since(t0);
     cpu_rsp = cpu_seconds() - c0;
     if (flags.markdown) {
@@ -330,6 +359,11 @@ int main(int argc, char** argv) {
     else if (a == "--no-pin-odd-cones") flags.no_pin = true;
     else if (a == "--expansion") flags.expansion = true;
     else if (a == "--inertia") flags.inertia = true;
+    else if (a == "--no-inertia-fallback") flags.no_inertia_fallback = true;
+    else if (a == "--no-early-stop") flags.no_early_stop = true;
+    else if (a == "--no-inertia") flags.no_inertia = true;
+    else if (a == "--session4") flags.session4 = true;
+    else if (a == "--random-start" && i + 1 < argc) flags.random_start = std::stoi(argv[++i]);
     else if (a == "--cusp-angle" && i + 1 < argc) flags.cusp_angle = std::stod(argv[++i]);
     else if (a == "--flip-obtuse" && i + 1 < argc) flags.flip_obtuse = std::stod(argv[++i]);
     else if (a == "--cusp-branch") flags.cusp_branch = true;
@@ -340,6 +374,8 @@ int main(int argc, char** argv) {
     else if (a == "--help" || a == "-h") {
       std::printf("usage: rsp_census [--no-features] [--authors-only] [--max-iterations N] [--no-header] [--verbose]\n"
                   "                  [--markdown] [--diagnose] [--sectors] [--no-pin-odd-cones] [--expansion] [--inertia]\n"
+                  "                  [--no-inertia-fallback] [--no-early-stop] [--random-start SEED]\n"
+                  "                  [--no-inertia] [--session4]\n"
                   "                  [--cusp-angle DEG]\n"
                   "                  [--flip-obtuse DEG] [--cusp-branch] [--write-features DIR] [mesh ...]\n"
                   "  default meshes: every .obj/.off in the shared mesh folder and its mambo/ sub-folder\n");

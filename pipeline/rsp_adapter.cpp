@@ -81,10 +81,24 @@ const OptionTable<RspOptions>& rsp_options_table() {
                         "merit_fallback: this many consecutive slow steps switch to the merit line search.",
                         Range::at_least(1))
           .boolean("inertia_correction", &RspOptions::inertia_correction,
-                   "Test every Newton step's inertia (Cholesky of the primal Schur complement); a step that fails "
-                   "is replaced by one with a larger proximal term, taken with the merit line search. Off by "
-                   "default; measured: M9 and cow converge with it (29 and 87 its), a random-start spot solve "
-                   "then needs 127 its instead of 20.")
+                   "Test every Newton step's inertia (the Cholesky of the primal Schur complement that the solve "
+                   "does anyway, at shift 0); a step that fails is replaced by one with a larger proximal term, "
+                   "taken with the merit line search, unless the authors' rule accepts it at once without max|G| "
+                   "growing. Off by default: M9 and cow converge with it (31 and 33 its), but a synthetic 20 deg "
+                   "feature wedge then fails (plain steps: 27 its); solves whose steps pass take the same steps.")
+          .boolean("inertia_fallback", &RspOptions::inertia_fallback,
+                   "When the merit line search stalls or collapses too, every later merit step must also pass the "
+                   "inertia test (proximal term increased until it does).")
+          .boolean("second_order_correction", &RspOptions::second_order_correction,
+                   "Merit line search: retry a rejected full step with a second-order correction towards G = 0 "
+                   "(one extra KKT solve).")
+          .boolean("full_dual_step", &RspOptions::full_dual_step,
+                   "Merit steps update the multipliers by the full Newton step (kept only if that lowers the KKT "
+                   "residual); false: t times the step, like the authors' rule.")
+          .integer<int>("stall_stop_iterations", &RspOptions::stall_stop_iterations,
+                        "Once every fallback is engaged, stop with a stage error when the KKT residual has not "
+                        "halved over this many iterations (0: run to max_iterations).",
+                        Range::at_least(0))
           .boolean("step_expansion", &RspOptions::step_expansion,
                    "Authors' step rule: double the step while the longer step passes the same test. Off by "
                    "default; measured: about half the iterations on spot, M1, M2, bunny, armadillo_50k, but M6 "
@@ -120,7 +134,7 @@ void register_rsp_stage(StageRegistry& registry) {
   registry.add_codec(rsp_artifact_codec());
   StageDef s;
   s.name = "rsp";
-  s.version = 1;
+  s.version = 2;  // 2: inertia fallback of the merit search, second-order correction, full dual step, early stop
   s.options = &rsp_options_table();
   s.inputs = {"features", "frame_field"};
   s.output = kRspArtifactType;
@@ -183,6 +197,12 @@ void register_rsp_stage(StageRegistry& registry) {
                    {"linear_solver", r.linear_solver},
                    {"lu_fallbacks", r.lu_fallbacks},
                    {"merit_steps", r.merit_steps},
+                   {"globalization", r.globalization},
+                   {"inertia_corrections", r.inertia_corrections},
+                   {"saddle_steps_kept", r.saddle_steps_kept},
+                   {"inertia_steps", r.inertia_steps},
+                   {"inertia_fallback_iteration", r.inertia_fallback_iteration},
+                   {"second_order_corrections", r.second_order_corrections},
                    {"solve_seconds", r.seconds},
                    {"curvature_target", !targets.aspect.empty()},
                    {"u_range", {u_min, u_max}},

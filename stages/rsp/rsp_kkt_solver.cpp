@@ -73,10 +73,15 @@ bool KktSolver::solve_if_convex(KktProblem& kkt, const core::SparseMatrix& k, co
     // factorization alone is the inertia test, the step comes from LDL^T / LU directly.
     --convex_skip_gmres_;
     const double t0 = cpu_seconds();
-    try {
-      schur_->factorize(k, schur_regularization(k, kkt.num_variables()), 1e-10);
-      factored = true;
-    } catch (const Error&) {
+    last_shift_ = -1.0;
+    for (double shift : {0.0, 1e-10}) {  // shift 0 first, as in solve_schur()
+      try {
+        schur_->factorize(k, schur_regularization(k, kkt.num_variables()), shift);
+        factored = true;
+        last_shift_ = shift;
+        break;
+      } catch (const Error&) {
+      }
     }
     tot.factor_seconds += cpu_seconds() - t0;
     schur_factored_ = factored;
@@ -113,6 +118,7 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
     if (trace) std::fprintf(stderr, "kkt schur reuse: gmres its %d rel %.2e\n", r.iterations, r.relative_residual);
     if (r.converged && d.allFinite()) {
       ++tot.reuses;
+      last_shift_ = kUntested;  // no new factorization: no inertia information
       return true;
     }
   }
@@ -129,12 +135,16 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
   schur_factored_ = false;
   const double dc = schur_regularization(k, n);
   const double t0 = cpu_seconds();
+  // The inertia test (max_shift 1e-10) also starts at shift 0: a shifted S preconditions GMRES much
+  // worse (M6: 27 GMRES iterations per solve instead of 1, 2.4x the solve's CPU), and a plain S that
+  // factors is the same answer to the test as a shifted one.
+  last_shift_ = -1.0;
   for (double shift : {0.0, 1e-10, 1e-8, 1e-6}) {
     if (shift > max_shift) break;
-    if (shift < max_shift && max_shift <= 1e-10) continue;  // inertia test: one attempt at shift 1e-10
     try {
       schur_->factorize(k, dc, shift);
       schur_factored_ = true;
+      last_shift_ = shift;
       if (trace && shift > 0) std::fprintf(stderr, "kkt schur: diagonal shift %.0e\n", shift);
       break;
     } catch (const Error&) {
@@ -166,6 +176,7 @@ VectorXd KktSolver::solve(KktProblem& kkt, const core::SparseMatrix& k, const Ve
     // Cholesky attempts (4 shifts) would otherwise cost 4 factorizations per Newton step.
     if (schur_skip_ > 0) {
       --schur_skip_;
+      last_shift_ = kUntested;
     } else {
       VectorXd d;
       if (solve_schur(kkt, k, b, d)) return d;
@@ -173,8 +184,23 @@ VectorXd KktSolver::solve(KktProblem& kkt, const core::SparseMatrix& k, const Ve
     }
     ++ldlt_fallbacks_;
     ++kkt_solver_totals().ldlt_fallbacks;
+  } else {
+    last_shift_ = kUntested;
   }
   return solve_ldlt(kkt, k, b, context);
+}
+
+VectorXd KktSolver::solve_indefinite(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b,
+                                     const std::string& context) {
+  ++kkt_solver_totals().solves;
+  ++ldlt_fallbacks_;
+  ++kkt_solver_totals().ldlt_fallbacks;
+  return solve_ldlt(kkt, k, b, context);
+}
+
+int KktSolver::last_inertia() const {
+  if (last_shift_ == kUntested) return -1;
+  return last_shift_ >= 0.0 && last_shift_ <= 1e-10 ? 1 : 0;
 }
 
 VectorXd KktSolver::solve_ldlt(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context) {

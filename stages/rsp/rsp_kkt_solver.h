@@ -46,6 +46,13 @@ class KktSolver {
   // d comes from the LDL^T / LU path of solve(); the inertia test is then passed.
   bool solve_if_convex(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d,
                        const std::string& context);
+  // Inertia seen by the last solve() / solve_if_convex() (free: the Schur path's Cholesky is the
+  // test): 1 = S factored with a shift <= 1e-10 (H positive definite on ker [J; A]), 0 = it did not
+  // (indefinite, or only with a larger shift), -1 = not tested (LDL^T path without a Cholesky).
+  int last_inertia() const;
+  // Solves k d = b by the LDL^T / LU path directly (after solve_if_convex() failed: the Schur path
+  // cannot factor this k, so retrying it would only cost failed Cholesky attempts).
+  VectorXd solve_indefinite(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context);
   int lu_fallbacks() const { return lu_fallbacks_; }
   int ldlt_fallbacks() const { return ldlt_fallbacks_; }
   // Backends used so far, e.g. "cholmod_schur_spd+gmres" or "cholmod_ldlt_nesdis + umfpack".
@@ -64,6 +71,8 @@ class KktSolver {
   bool schur_factored_ = false;
   bool ldlt_analyzed_ = false, lu_analyzed_ = false;
   int lu_fallbacks_ = 0, ldlt_fallbacks_ = 0;
+  static constexpr double kUntested = -2.0;
+  double last_shift_ = kUntested;  // diagonal shift of the last Schur factorization (-1 failed, kUntested none)
   int schur_skip_ = 0;  // solves left that bypass the Schur path after a failure
   int convex_skip_gmres_ = 0;  // solve_if_convex() calls left that skip GMRES after it failed
 };

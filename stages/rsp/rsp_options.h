@@ -63,12 +63,34 @@ struct RspOptions {
   bool step_expansion = false;
   // Config key rsp.inertia_correction: inertia test of every Newton step (positive definite primal Schur complement,
   // RSP_MATH 5.3); a step that fails it is replaced by an inertia-corrected one (proximal increase)
-  // taken with the merit line search (false = the plain KKT step whatever its inertia). Off by default:
-  // it makes M9 converge (29 its; the plain steps head for a saddle and the KKT matrix turns singular),
-  // but the random-start spot solve then needs 127 its instead of 20.
+  // taken with the merit line search (false = the plain KKT step whatever its inertia). Since session 5
+  // the test is the Schur path's own Cholesky at shift 0 (free; it used to be a second factorization at
+  // shift 1e-10 that slowed GMRES, M6 1.8 -> 4.4 s CPU), so solves whose Newton steps pass it take
+  // exactly the plain steps (spot, M2, M6, fandisk, S8: same its and CPU; random-start spot 20 its).
+  // It makes M9 (31 its) and cow (33 its) converge, but it is still OFF by default: on the synthetic
+  // 20 deg wedge of FrameFieldWedges.NarrowSectorBecomesAQuadCorner it takes 185 inertia-corrected merit
+  // steps and fails after 200 its (max|G| 4.4e-5), where the plain steps converge in 27 its (lead's
+  // measurement, session 5). A rule that leaves the corrected steps when they stall is not written.
   bool inertia_correction = false;
+  // Config key rsp.inertia_fallback: escalation of the merit fallback (issues 3, 8). When its line search
+  // stalls too (stall_iterations consecutive merit steps t < stall_step) or collapses, every further merit
+  // step must also pass the inertia test (proximal increased until the primal Schur complement is
+  // positive definite, RSP_MATH 5.3), so the steps stop heading for a saddle (M9, cow). Engages only
+  // after both step rules stalled: solves that converge with them take the same steps.
+  bool inertia_fallback = true;
+  // Config key rsp.second_order_correction: in the merit line search, a rejected full step is retried
+  // with a second-order correction towards G = 0 (one extra KKT solve; Maratos effect near feasibility,
+  // where M9 and S26 crawled at t ~ 1e-3). Only merit steps use it: the authors' rule is unaffected.
+  bool second_order_correction = true;
+  // Config key rsp.full_dual_step: merit steps update the multipliers by the full dlambda whatever the
+  // primal step length (the QP's multiplier estimate); false = t * dlambda like the authors' rule.
+  bool full_dual_step = true;
   double stall_step = 1e-2;
   int stall_iterations = 3;
+  // Config key rsp.stall_stop_iterations: early stop (stage error) when the KKT residual ||r||_2 has not
+  // fallen below half its best value of this many iterations earlier, once every fallback is engaged
+  // (a hopeless solve ends in bounded time instead of max_iterations slow iterations). 0 = off.
+  int stall_stop_iterations = 30;
   bool verbose = false;              // one line per iteration on stderr
   // Not a config key: false returns the last iterate with converged = false instead of throwing
   // (diagnostics in benchmarks and tests).
@@ -113,6 +135,12 @@ struct RspSolution {
   std::string linear_solver;    // backend of core::SparseSolver
   int lu_fallbacks = 0;         // Newton iterations whose LDL^T solve needed the LU fallback
   int inertia_corrections = 0;  // iterations whose Newton step failed the inertia test (RspOptions::inertia_correction)
+  int saddle_steps_kept = 0;    // Newton steps that failed the inertia test but were kept (the authors' rule
+                                // accepted them at once and max|G| did not grow)
+  int inertia_steps = 0;        // merit steps whose proximal term had to pass the inertia test (inertia_correction
+                                // after a failed test, or the inertia_fallback escalation)
+  int inertia_fallback_iteration = 0;  // iteration the inertia_fallback escalation engaged (0 = never)
+  int second_order_corrections = 0;  // second-order correction trials in the merit line search
   int merit_steps = 0;          // Newton steps accepted by the merit line search fallback (RSP_MATH 5.4
                                 // "Alternative") after the authors' step rule stalled; 0 = authors' rule only
   double seconds = 0;

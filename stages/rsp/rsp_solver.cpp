@@ -232,6 +232,11 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   int switch_iteration = 0;
   std::string switch_reason;
   int slow_steps = 0;
+  // Inertia fallback state (RspOptions::inertia_fallback): engaged once the merit steps stall too.
+  bool inertia_mode = false;
+  int merit_slow = 0;
+  std::string inertia_reason;
+  int progress_base = 0;  // early stop: iterations before this one do not count (last escalation)
   double nu = 0.0, last_extra = 0.0;
   // Verbose diagnostics: where the Newton step is largest (u, v, theta, multipliers).
   auto describe_step = [&](const VectorXd& d) {
@@ -260,7 +265,7 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     }
     std::fprintf(stderr, "\n");
   };
-  State trial, expanded;
+  State trial, expanded, soc;
   int it = 0;
   std::string stop_reason;  // set when the solve ended early (line search failure)
   try {
@@ -268,18 +273,37 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     double t = 0.0, extra = 0.0;
     bool merit_step = false;
     bool corrected = false;  // this iteration's Newton step failed the inertia test
+    int plain_inertia = -1;  // inertia of the plain Newton step (free from the Schur path; -1 not tested)
     if (!merit_mode) {
       const core::SparseMatrix& k = kkt.assemble(cur);
       VectorXd d;
       if (!options.inertia_correction) {
         d = solve_kkt(k, kkt.rhs(cur), it + 1);
+        plain_inertia = kkt_solver.last_inertia();
       } else if (!kkt_solver.solve_if_convex(kkt, k, kkt.rhs(cur), d, kkt_context(it + 1))) {
         // Inertia test failed (issue 8): H is not positive definite on ker [J; A], so the Newton step
-        // heads for a saddle and, as the iterate moves, the KKT matrix turns singular (M9: steps
-        // grew 30x per iteration at a fixed point). Take an inertia-corrected step with the merit
-        // line search instead (below); the next iteration tries the plain Newton step again.
-        corrected = true;
-        ++sol.inertia_corrections;
+        // may head for a saddle and, as the iterate moves, the KKT matrix turns singular (M9: steps
+        // grew 30x per iteration at a fixed point). Fallback: the plain step is still taken when the
+        // authors' rule accepts it at once and max|G| does not grow (S26: two such steps at iterations
+        // 12-13 start the quadratic phase; M9's saddle step at iteration 6 tripled max|G|); otherwise an
+        // inertia-corrected step with the merit line search
+        // (below). The next iteration tries the plain Newton step again.
+        plain_inertia = 0;
+        d = kkt_solver.solve_indefinite(kkt, k, kkt.rhs(cur), kkt_context(it + 1));
+        const double t0 = std::min(1.0, beta / cur.err);
+        trial.x = cur.x + t0 * d.head(n);
+        trial.lambda = cur.lambda + t0 * d.tail(mg + ma);
+        kkt.evaluate(trial);
+        const bool passes = std::isfinite(trial.err) && trial.max_res <= cur.max_res &&
+                            (t0 == 1.0 ? trial.err < cur.err * cur.err / (2.0 * beta) : trial.err < cur.err - beta / 2.0);
+        if (!passes) {
+          corrected = true;
+          ++sol.inertia_corrections;
+        } else {
+          ++sol.saddle_steps_kept;
+        }
+      } else {
+        plain_inertia = 1;
       }
       bool collapsed = false;
       if (!corrected) {
@@ -327,10 +351,11 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
       if (options.merit_fallback && (collapsed || slow_steps >= options.stall_iterations)) {
         merit_mode = true;
         switch_iteration = it + 1;
+        progress_base = it + 1;
         switch_reason = collapsed ? "collapsed" : "stalled";
         if (options.verbose)
           std::fprintf(stderr, "rsp: authors' step rule %s at iteration %d: switching to the merit line search\n",
-                       collapsed ? "collapsed" : "stalled", it + 1);
+                       switch_reason.c_str(), it + 1);
       }
       if (collapsed || corrected) {  // no step taken: redo this iteration with the merit line search
         merit_step = true;
@@ -341,47 +366,102 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     if (merit_step) {
       // SQP step with an inertia-free curvature test (Chiang & Zavala 2016): increase the proximal term
       // until dx^T (H + delta' M) dx >= kappa dx^T M dx, so dx is a descent direction of the l1 merit.
-      // After a failed inertia test of the plain step (corrected), the proximal term must also pass the
-      // inertia test (positive definite Schur complement) and the search starts at extra_min. In the
-      // permanent merit mode the curvature test alone decides (S26 crawls with the inertia test there).
+      // After a failed inertia test of the plain step (corrected), or once the inertia fallback has
+      // engaged (the merit steps stalled too), the proximal term must also pass the inertia test
+      // (positive definite Schur complement) and the search starts at extra_min. Before that the
+      // curvature test alone decides (S26 crawls with the inertia test in every merit step).
       const double kappa = 1e-6, extra_min = 1e-4, extra_max = 1e12;
-      extra = last_extra / 4 >= extra_min ? last_extra / 4 : (corrected ? extra_min : 0.0);
-      VectorXd d;
-      while (true) {
-        const core::SparseMatrix& k = kkt.assemble(cur, extra);
-        bool ok = true;
-        if (corrected && extra <= extra_max) {  // only after a failed inertia test in this iteration
-          ok = kkt_solver.solve_if_convex(kkt, k, kkt.rhs(cur), d, kkt_context(it + 1));
-        } else {
-          d = solve_kkt(k, kkt.rhs(cur), it + 1);
+      bool done = false;
+      while (!done) {
+        const bool tested = corrected || inertia_mode;
+        extra = last_extra / 4 >= extra_min ? last_extra / 4 : (tested ? extra_min : 0.0);
+        VectorXd d;
+        auto k_merit = [&]() -> const core::SparseMatrix& { return kkt.assemble(cur, extra); };
+        while (true) {
+          const core::SparseMatrix& k = kkt.assemble(cur, extra);
+          bool ok = true;
+          if (tested && extra <= extra_max) {
+            ok = kkt_solver.solve_if_convex(kkt, k, kkt.rhs(cur), d, kkt_context(it + 1));
+          } else {
+            d = solve_kkt(k, kkt.rhs(cur), it + 1);
+          }
+          if (ok && kkt.curvature(k, d) >= kappa * kkt.mass_norm2(d)) break;
+          extra = extra == 0.0 ? extra_min : 8.0 * extra;
+          if (extra > (tested ? 8.0 * extra_max : extra_max))  // tested: one plain solve beyond extra_max
+            throw Error(ErrorCode::stage_failed, "rsp: merit fallback could not make the KKT step a descent direction at "
+                                                 "Newton iteration " + std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
         }
-        if (ok && kkt.curvature(k, d) >= kappa * kkt.mass_norm2(d)) break;
-        extra = extra == 0.0 ? extra_min : 8.0 * extra;
-        if (extra > (corrected ? 8.0 * extra_max : extra_max))  // corrected: one plain solve beyond extra_max
-          throw Error(ErrorCode::stage_failed, "rsp: merit fallback could not make the KKT step a descent direction at "
-                                               "Newton iteration " + std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
-      }
-      if (options.verbose) describe_step(d);
-      last_extra = extra;
-      const VectorXd dx = d.head(n);
-      nu = std::max(nu, 1.5 * max_abs(cur.lambda + d.tail(mg + ma)) + 1e-12);
-      const double phi0 = cur.phi + nu * KktProblem::infeasibility(cur);
-      const double slope = cur.grad_phi.dot(dx) - nu * KktProblem::infeasibility(cur);  // D(merit; dx)
-      t = 1.0;
-      while (true) {
-        trial.x = cur.x + t * dx;
-        trial.lambda = cur.lambda + t * d.tail(mg + ma);
-        kkt.evaluate(trial);
-        const double phi_t = trial.phi + nu * KktProblem::infeasibility(trial);
-        // Armijo on the merit; a full step that halves the KKT residual is also taken (local Newton
-        // phase, avoids the Maratos effect of the l1 merit).
-        const bool ok = std::isfinite(trial.err) &&
-                        (phi_t <= phi0 + 1e-4 * t * std::min(slope, 0.0) || (t == 1.0 && trial.err < 0.5 * cur.err));
-        if (ok) break;
-        t *= 0.5;
-        if (t < 1e-12)
+        if (options.verbose) describe_step(d);
+        last_extra = extra;
+        const VectorXd dx = d.head(n);
+        nu = std::max(nu, 1.5 * max_abs(cur.lambda + d.tail(mg + ma)) + 1e-12);
+        const double phi0 = cur.phi + nu * KktProblem::infeasibility(cur);
+        const double slope = cur.grad_phi.dot(dx) - nu * KktProblem::infeasibility(cur);  // D(merit; dx)
+        t = 1.0;
+        bool collapsed = false;
+        // Full multiplier step (Nocedal & Wright 18.3, alpha_lambda = 1): lambda + dlambda is the QP's
+        // multiplier estimate whatever the primal step length; with t * dlambda after short steps the
+        // multipliers lag, the Lagrangian Hessian keeps the wrong curvature and the merit steps crawl
+        // at a feasible, non-stationary point (M9: max|G| 1e-6, ||grad L|| 1e-3 for 30 its).
+        const bool full_dual = options.full_dual_step;
+        while (true) {
+          trial.x = cur.x + t * dx;
+          trial.lambda = cur.lambda + (full_dual ? 1.0 : t) * d.tail(mg + ma);
+          kkt.evaluate(trial);
+          const double phi_t = trial.phi + nu * KktProblem::infeasibility(trial);
+          // Armijo on the merit; a full step that halves the KKT residual is also taken (local Newton
+          // phase, avoids the Maratos effect of the l1 merit).
+          const bool ok = std::isfinite(trial.err) &&
+                          (phi_t <= phi0 + 1e-4 * t * std::min(slope, 0.0) || (t == 1.0 && trial.err < 0.5 * cur.err));
+          if (ok) break;
+          if (t == 1.0 && options.second_order_correction) {
+            // Second-order correction (Nocedal & Wright 18.3): near feasibility the full step raises
+            // |G| to second order and the l1 merit rejects it (Maratos effect; M9 and S26 then crawl at
+            // t ~ 1e-3 with max|G| growing). Pull x + dx back towards G = 0 with the same KKT matrix.
+            VectorXd rc(kkt.size());
+            rc << VectorXd::Zero(n), -trial.g_res, -trial.a_res;
+            const VectorXd dc = solve_kkt(k_merit(), rc, it + 1);
+            soc.x = trial.x + dc.head(n);
+            soc.lambda = trial.lambda;
+            kkt.evaluate(soc);
+            const double phi_c = soc.phi + nu * KktProblem::infeasibility(soc);
+            ++sol.second_order_corrections;
+            if (std::isfinite(soc.err) && (phi_c <= phi0 + 1e-4 * std::min(slope, 0.0) || soc.err < 0.5 * cur.err)) {
+              std::swap(trial, soc);
+              break;
+            }
+          }
+          t *= 0.5;
+          if (t < 1e-12) {
+            collapsed = true;
+            break;
+          }
+        }
+        if (full_dual && !collapsed && t < 1.0) {
+          // Safeguard: keep lambda + t dlambda when it leaves the smaller KKT residual (abc8: from the
+          // singular zero-start KKT dlambda is garbage, ||grad L|| reached 1e20 with the full step).
+          soc.x = trial.x;
+          soc.lambda = cur.lambda + t * d.tail(mg + ma);
+          kkt.evaluate(soc);
+          if (!(trial.err <= soc.err)) std::swap(trial, soc);
+        }
+        if (tested) ++sol.inertia_steps;
+        // Escalation (inertia_fallback): the merit line search collapsed or stalled as well.
+        const bool can_escalate = options.inertia_fallback && !inertia_mode && merit_mode;
+        if (collapsed && !can_escalate)
           throw Error(ErrorCode::stage_failed, "rsp: merit line search collapsed (step < 1e-12) at Newton iteration " +
                                                    std::to_string(it + 1) + " (" + residual_summary(cur) + ")");
+        merit_slow = !collapsed && !tested && t < options.stall_step ? merit_slow + 1 : 0;
+        if (can_escalate && (collapsed || merit_slow >= options.stall_iterations)) {
+          inertia_mode = true;
+          sol.inertia_fallback_iteration = it + 1;
+          inertia_reason = collapsed ? "collapsed" : "stalled";
+          progress_base = it + 1;
+          if (options.verbose)
+            std::fprintf(stderr, "rsp: merit line search %s at iteration %d: its steps must pass the inertia test from now on\n",
+                         inertia_reason.c_str(), it + 1);
+        }
+        done = !collapsed;  // collapsed: redo this iteration with the inertia-tested merit step
       }
       ++sol.merit_steps;
     }
@@ -398,16 +478,54 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     log.extra_proximal = extra;
     sol.log.push_back(log);
     if (options.verbose) {
-      char tag[64] = "";
-      if (merit_step) std::snprintf(tag, sizeof tag, "  merit (curvature correction %.1e)", extra);
+      char tag[96] = "";
+      if (merit_step)
+        std::snprintf(tag, sizeof tag, "  merit (%s %.1e)", corrected || inertia_mode ? "inertia-tested proximal" : "curvature correction", extra);
+      else if (plain_inertia >= 0)
+        std::snprintf(tag, sizeof tag, "  (Newton step %s the inertia test)", plain_inertia ? "passes" : "fails");
       std::fprintf(stderr, "rsp: it %3d  max|G| %.3e  |grad L| %.3e  |r| %.3e  t %.3g  Phi %.8g  %.2fs%s\n",
                    log.iteration, log.max_residual, log.grad_lagrangian, log.kkt_residual, t, log.objective, log.seconds,
                    tag);
     }
+    // Early stop (RspOptions::stall_stop_iterations): no fallback is left to engage and ||r||_2 has not
+    // halved within the last stall_stop_iterations iterations (each mode gets that many after it engaged).
+    // The merit steps escalate to the inertia fallback after a third of that window without progress
+    // (M9: t = 0.25, 4e-3, 1e-3 in turn for 30 its, which the consecutive-slow-step count misses).
+    const int window = options.stall_stop_iterations;
+    double before = std::numeric_limits<double>::infinity(), recent = before;
+    auto no_progress = [&](int w) {  // ||r||_2 not halved in the last w iterations (since progress_base)
+      if (w <= 0 || it + 1 - progress_base < w || converged(cur)) return false;
+      const int last = static_cast<int>(sol.log.size()) - 1;
+      before = recent = std::numeric_limits<double>::infinity();
+      for (int q = 0; q <= last; ++q) {
+        double& best = q <= last - w ? before : recent;
+        best = std::min(best, sol.log[q].kkt_residual);
+      }
+      return recent > 0.5 * before;
+    };
+    if (options.inertia_fallback && merit_mode && !inertia_mode && no_progress(std::max(window / 3, 1))) {
+      inertia_mode = true;
+      sol.inertia_fallback_iteration = it + 1;
+      inertia_reason = "made no progress";
+      progress_base = it + 1;
+      if (options.verbose)
+        std::fprintf(stderr, "rsp: merit line search made no progress for %d iterations: its steps must pass the inertia "
+                     "test from iteration %d on\n", std::max(window / 3, 1), it + 2);
+    }
+    const bool last_resort = !options.merit_fallback || (merit_mode && (!options.inertia_fallback || inertia_mode));
+    if (last_resort && no_progress(window)) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "rsp: no progress: the KKT residual ||r||_2 stayed at " << std::scientific << recent << " over the last "
+         << window << " Newton iterations (best before: " << before << "; no fallback left to engage), stopped at iteration "
+         << it + 1 << " (" << residual_summary(cur) << ")";
+      ++it;  // this iteration's step was taken
+      throw Error(ErrorCode::stage_failed, os.str());
+    }
   }
   } catch (const Error& ex) {
-    if (options.throw_on_failure || ex.code() != ErrorCode::stage_failed) throw;
-    stop_reason = ex.what();
+    if (ex.code() != ErrorCode::stage_failed) throw;
+    stop_reason = ex.what();  // the worst row is added below; thrown there when throw_on_failure
   }
   sol.linear_solver = kkt_solver.backend_name();
   sol.lu_fallbacks = kkt_solver.lu_fallbacks();
@@ -458,20 +576,21 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   {  // Which globalization was used (issue 8): always in the stage log and in RspSolution::globalization.
     std::ostringstream g;
     g.precision(2);
+    double max_extra = 0;
+    for (const RspIteration& l : sol.log) max_extra = std::max(max_extra, l.extra_proximal);
     if (sol.merit_steps == 0) {
       g << "authors' step rule";
     } else if (sol.merit_steps == sol.inertia_corrections && switch_iteration == 0) {
-      double max_extra = 0;
-      for (const RspIteration& l : sol.log) max_extra = std::max(max_extra, l.extra_proximal);
-      g.precision(2);
       g << "authors' step rule with " << sol.inertia_corrections << " inertia-corrected merit steps (proximal increase up to "
         << std::scientific << max_extra << ")";
     } else {
-      double max_extra = 0;
-      for (const RspIteration& l : sol.log) max_extra = std::max(max_extra, l.extra_proximal);
       g << "merit line search fallback (authors' rule " << switch_reason << " at iteration " << switch_iteration
-        << "; " << sol.merit_steps << " merit steps, " << sol.inertia_corrections << " of them after a failed inertia test";
-      if (max_extra > 0) g << ", proximal increase up to " << std::scientific << max_extra;
+        << "; " << sol.merit_steps << " merit steps";
+      if (sol.inertia_corrections > 0) g << ", " << sol.inertia_corrections << " after a failed inertia test";
+      if (sol.inertia_fallback_iteration > 0)
+        g << "; inertia fallback: merit steps " << inertia_reason << " at iteration " << sol.inertia_fallback_iteration
+          << ", " << sol.inertia_steps << " inertia-tested steps";
+      if (max_extra > 0) g << "; proximal increase up to " << std::scientific << max_extra;
       g << ")";
     }
     sol.globalization = g.str();

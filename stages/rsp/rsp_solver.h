@@ -5,8 +5,9 @@
 // Inputs: mesh topology and geometry (normalized to total area 1), the BFS-labelled reference frame
 // (stages/frame_field), edge_constrained (#E, feature and boundary edges; may be empty = none).
 // Output: u, v per vertex, theta per face and the iteration log.
-// Failure (line search collapse, no convergence within max_iterations, singular KKT, more rows
-// than unknowns) throws core::Error(stage_failed) whose message carries the last residuals.
+// Failure (line search collapse, no convergence within max_iterations, no progress over
+// RspOptions::stall_stop_iterations once every fallback is engaged, singular KKT, more rows than
+// unknowns) throws core::Error(stage_failed) whose message carries the last residuals and the worst row.
 #pragma once
 #include <vector>
 

@@ -336,12 +336,17 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   std::vector<std::string> rsp_keys;
   for (auto it = c.stage_options("rsp").begin(); it != c.stage_options("rsp").end(); ++it) rsp_keys.push_back(it.key());
   EXPECT_EQ(rsp_keys, (std::vector<std::string>{"alignment", "boundary_mode", "chebyshev", "curvature", "distortion",
-                                                 "distortion_weight", "gradient_tolerance", "inertia_correction",
-                                                 "max_iterations", "merit_fallback", "method", "pin_odd_cones",
-                                                 "prescribed_quantity", "prescribed_value", "proximal", "regularizer",
-                                                 "residual_tolerance", "stall_iterations", "stall_step",
-                                                 "step_expansion", "verbose"}));
+                                                 "distortion_weight", "full_dual_step", "gradient_tolerance",
+                                                 "inertia_correction", "inertia_fallback", "max_iterations",
+                                                 "merit_fallback", "method", "pin_odd_cones", "prescribed_quantity",
+                                                 "prescribed_value", "proximal", "regularizer", "residual_tolerance",
+                                                 "second_order_correction", "stall_iterations", "stall_step",
+                                                 "stall_stop_iterations", "step_expansion", "verbose"}));
   EXPECT_EQ(ro.inertia_correction, rd.inertia_correction);
+  EXPECT_EQ(ro.inertia_fallback, rd.inertia_fallback);
+  EXPECT_EQ(ro.second_order_correction, rd.second_order_correction);
+  EXPECT_EQ(ro.full_dual_step, rd.full_dual_step);
+  EXPECT_EQ(ro.stall_stop_iterations, rd.stall_stop_iterations);
   EXPECT_EQ(ro.step_expansion, rd.step_expansion);
   EXPECT_EQ(ro.pin_odd_cones, rd.pin_odd_cones);
   EXPECT_EQ(ro.distortion_weight, rd.distortion_weight);
