@@ -7,6 +7,9 @@
 //   --max-steps N: at most N sqrt(2) scale growth steps (default: the option's default);
 //   --diagnose: per mesh only the feature-sector feasibility, the uv angle sums before / after the
 //   pre-rounding untangler and its summary (no rounding);
+//   --no-local-repair: quantize.local_repair = false (greedy rounding + scale steps only);
+//   --no-parity-watch: quantize.parity_watch_translations = false (--no-local-repair --no-parity-watch:
+//   the session-4 behaviour); --lr-rings N, --lr-candidates N: local repair options;
 //   --no-guard: untangle without the angle-sum guard (quantize.untangle_angle_guard = false);
 //   --run-all: also run rsp on the meshes where it is known not to converge yet (otherwise their
 //   rows say "rsp failed" without running it). A stage that throws is reported in its row.
@@ -51,6 +54,9 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 std::string g_save, g_load;
 bool g_run_all = false;
 bool g_diagnose = false;
+bool g_local_repair = true;
+bool g_parity_watch = true;  // --no-parity-watch: quantize.parity_watch_translations = false
+int g_lr_rings = -1, g_lr_candidates = -1;  // --lr-rings N / --lr-candidates N: local repair options  // --no-local-repair: quantize.local_repair = false (the session-4 behaviour)
 bool g_guard = true;  // --no-guard: untangler without the angle-sum guard  // --diagnose: only the pre-rounding checks and the untangler, no rounding
 int g_max_steps = -1;  // QuantizeOptions::max_scale_steps when >= 0
 std::vector<double> g_targets = {1000, 4000, 16000};
@@ -152,6 +158,10 @@ void census(const std::string& path) {
       opt.target_faces = target;
       if (g_max_steps >= 0) opt.max_scale_steps = g_max_steps;
       opt.untangle_angle_guard = g_guard;
+      opt.local_repair = g_local_repair;
+      opt.parity_watch_translations = g_parity_watch;
+      if (g_lr_rings >= 0) opt.local_repair_rings = g_lr_rings;
+      if (g_lr_candidates >= 0) opt.local_repair_max_candidates = g_lr_candidates;
       const auto t0 = Clock::now();
       const std::clock_t c0 = std::clock();
       auto cpu = [&]() { return double(std::clock() - c0) / CLOCKS_PER_SEC; };
@@ -159,9 +169,15 @@ void census(const std::string& path) {
         const quantize::QuantizeResult r = quantize::quantize_seamless_map(map, opt);
         const auto& q = r.report;
         const auto& a0 = q.attempts.front();
-        std::printf("| %s | %d | %d | %.0f | yes | %lld (%+.1f%%) | %d | %d | %d | %d / %d | %d | %.2f | %.2f |\n",
-                    name.c_str(), topo.num_faces(), q.num_cones, target, q.expected_quads,
-                    100.0 * (double(q.expected_quads) / target - 1.0), q.scale_steps, q.flips_before,
+        // independent check of the returned map (the stage checks it too)
+        const quantize::IgmValidity iv = quantize::check_integer_grid_map(r.igm, 1e-6, opt.accept_collinear_faces);
+        int lr_moves = 0;
+        for (const auto& at : q.attempts) lr_moves += at.num_local_repair_moves;
+        std::printf("| %s | %d | %d | %.0f | %s | %lld (%+.1f%%) | %d (%d/%d lr) | %d | %d | %d / %d | %d | %.2f | %.2f |\n",
+                    name.c_str(), topo.num_faces(), q.num_cones, target, iv.valid ? "yes (igm valid)" : "yes (IGM INVALID)",
+                    q.expected_quads, 100.0 * (double(q.expected_quads) / target - 1.0), q.scale_steps,
+                    q.num_local_repair_moves,
+                    lr_moves, q.flips_before,
                     q.flips_after_untangle, a0.num_non_positive_before_stiffening,
                     a0.num_non_positive_after_untangle, q.flips_after, since(t0), cpu());
       } catch (const std::exception& ex) {
@@ -193,6 +209,12 @@ int main(int argc, char** argv) {
       g_max_steps = std::stoi(argv[++i]);
     } else if (a == "--no-guard") {
       g_guard = false;
+    } else if ((a == "--lr-rings" || a == "--lr-candidates") && i + 1 < argc) {
+      (a == "--lr-rings" ? g_lr_rings : g_lr_candidates) = std::stoi(argv[++i]);
+    } else if (a == "--no-parity-watch") {
+      g_parity_watch = false;
+    } else if (a == "--no-local-repair") {
+      g_local_repair = false;
     } else if (a == "--diagnose") {
       g_diagnose = true;
     } else if (a == "--run-all") {
@@ -206,7 +228,7 @@ int main(int argc, char** argv) {
     paths = rsp::bench::default_census_meshes(dir);
     paths.push_back(dir + "/mambo_S1_evocube.obj");
   }
-  std::printf("| mesh | faces | cones | target | success | quads (vs target) | scale steps | flips in | "
+  std::printf("| mesh | faces | cones | target | success | quads (vs target) | scale steps (local repair moves final/all) | flips in | "
               "after untangle | after rounding / untangle | final | quantize s | quantize CPU s |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& p : paths) census(p);

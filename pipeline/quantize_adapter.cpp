@@ -44,6 +44,22 @@ const OptionTable<QuantizeOptions>& quantize_options_table() {
           .boolean("accept_collinear_faces", &QuantizeOptions::accept_collinear_faces,
                    "Zero-area uv triangles with three distinct collinear corners do not invalidate the map (angle "
                    "sums still checked; extract handles them); coincident corners and flips always do.")
+          .boolean("local_repair", &QuantizeOptions::local_repair,
+                   "After rounding leaves non-positive faces, move the integer values (cone coordinates, feature "
+                   "iso-values, cut translations) near them jointly by +-1 / +-2 at the same scale before the "
+                   "untangler, stiffening and a scale step.")
+          .integer<int>("local_repair_rings", &QuantizeOptions::local_repair_rings,
+                        "local_repair moves the values constraining the vertices within this many rings of the bad "
+                        "faces.",
+                        Range::between(1, 16))
+          .integer<int>("local_repair_max_moves", &QuantizeOptions::local_repair_max_moves,
+                        "local_repair keeps at most this many moves per attempt.", Range::between(1, 10000))
+          .integer<int>("local_repair_max_candidates", &QuantizeOptions::local_repair_max_candidates,
+                        "local_repair tries this many candidate values per move (nearest to the bad faces first).",
+                        Range::between(1, 10000))
+          .boolean("parity_watch_translations", &QuantizeOptions::parity_watch_translations,
+                   "Parity repair also re-checks the cut translations while cones, cut nodes and features are "
+                   "rounded.")
           .integer<int>("repair_untangle_max_ring", &QuantizeOptions::repair_untangle_max_ring,
                         "Untangler after rounding (integers fixed): local passes on the 2-, 4-, 8-rings of the "
                         "folds up to this ring (0: none).",
@@ -118,8 +134,9 @@ void register_quantize_stage(StageRegistry& registry) {
   registry.add_codec(quantize_artifact_codec());
   StageDef s;
   s.name = "quantize";
-  s.version = 3;  // 2: angle guard, cone separation, feature order, 2^(1/4) steps; 3: collinear faces
-                  // accepted, repair untangler without the global pass
+  s.version = 4;  // 2: angle guard, cone separation, feature order, 2^(1/4) steps; 3: collinear faces
+                  // accepted, repair untangler without the global pass; 4: local repair of a rounding,
+                  // parity watch of cut translations
   s.options = &quantize_options_table();
   s.inputs = {"features", "frame_field", "integrate"};
   s.output = kQuantizeArtifactType;

@@ -96,6 +96,8 @@ Json quantize_report_json(const quantize::QuantizeReport& q, const quantize::Igm
                         {"num_non_positive_before_stiffening", t.num_non_positive_before_stiffening},
                         {"num_non_positive_after_untangle", t.num_non_positive_after_untangle},
                         {"num_stuck_faces", t.num_stuck_faces},
+                        {"num_non_positive_before_local_repair", t.num_non_positive_before_local_repair},
+                        {"num_local_repair_moves", t.num_local_repair_moves},
                         {"expected_quads", t.expected_quads}});
   }
   Json validity = {{"valid", v.valid},
@@ -128,6 +130,7 @@ Json quantize_report_json(const quantize::QuantizeReport& q, const quantize::Igm
           {"untangle_seconds", q.untangle_seconds},
           {"flips_after", q.flips_after},
           {"num_collinear_faces", q.num_collinear_faces},
+          {"num_local_repair_moves", q.num_local_repair_moves},
           {"input_seam_residual", q.input_seam_residual},
           {"seconds", q.seconds},
           {"attempts", attempts},

@@ -22,6 +22,7 @@
 #include "core/exact_predicates.h"
 #include "quantize/grid_math.h"
 #include "quantize/igm_assemble.h"
+#include "quantize/local_repair.h"
 #include "quantize/quantize.h"
 #include "quantize/untangle.h"
 
@@ -230,6 +231,9 @@ struct AttemptResult {
   int stuck_faces = 0;
   std::string untangle_log;
   int num_merged_cones = 0;
+  int far_roundings = 0;                 // values committed more than one unit from the continuous value
+  int local_repair_moves = 0;            // integer rows moved by the local repair
+  int non_positive_before_local_repair = -1;
   std::vector<int> collapsed_cone_ints;  // see the cone separation retry in quantize_seamless_map
 };
 
@@ -457,6 +461,8 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     if (prune) order_open.resize(o);
     return bad;
   };
+  // Every eliminated integer row in commit order (the local repair replays them with new values).
+  std::vector<std::pair<int, double>> rows_committed;
   std::vector<int> remaining(ints.size());
   for (size_t i = 0; i < ints.size(); ++i) remaining[i] = static_cast<int>(i);
   while (true) {
@@ -496,7 +502,7 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     if (repair) {
       snapshot = std::make_unique<VariableReducer>(red);
       for (const int j : open)
-        if (ints[j].priority_class <= std::max(2, cls)) watch.push_back(j);
+        if (ints[j].priority_class <= (opt.parity_watch_translations ? 3 : std::max(2, cls))) watch.push_back(j);
     }
     std::vector<char> now_determined;
     bool order_active = true;  // off for a value none of whose neighbours keeps the order (then it
@@ -562,6 +568,12 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
             const core::RowResult rr = red.add_equality(f.terms, t, -1);
             if (rr.status != core::RowStatus::inconsistent && !forced_off_integer()) {
               committed.push_back({cand[k].second, t});
+              if (std::abs(t - v) > 1.0 && res.far_roundings++ < 8) {
+                std::ostringstream os;
+                os << "quantize: scale " << scale << ": integer " << cand[k].second << " (class " << f.priority_class
+                   << ") rounded " << std::abs(t - v) << " away (" << v << " -> " << t << ", pass " << pass << ")";
+                core::log_info(os.str());
+              }
               prune_watch();
               order_violated(true);
               if (t != std::round(v)) ++res.parity_fixes;
@@ -580,7 +592,9 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
         res.outcome = "integer conflict while rounding a batch";
         return res;
       }
+      if (rr.status == core::RowStatus::eliminated) rows_committed.push_back({cand[k].second, target});
     }
+    rows_committed.insert(rows_committed.end(), committed.begin(), committed.end());
     if (repair && committed.empty()) {
       res.outcome = "integer conflict: no neighbouring integer of the open values avoids a parity conflict";
       return res;
@@ -608,6 +622,73 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     return bad;
   };
   std::vector<int> bad = non_positive();
+  // Local repair (issue 5): move the integer rows around the non-positive faces jointly by +-1 / +-2
+  // at this scale (local_repair.h) before the untangler / stiffening / a scale step.
+  if (!bad.empty() && opt.local_repair) {
+    res.non_positive_before_local_repair = static_cast<int>(bad.size());
+    LocalRepairProblem lp;
+    lp.num_variables = n;
+    lp.add_map_constraints = [&p](VariableReducer& r) { add_map_constraints(p, r); };
+    for (const auto& [id, val] : rows_committed) {
+      lp.rows.push_back(ints[id].terms);
+      lp.values.push_back(val);
+    }
+    for (const auto& f : ints) lp.integers.push_back(f.terms);
+    lp.a = &a;
+    lp.b = &b;
+    const int nf = topo.num_faces();
+    lp.face_disk_vertex.resize(nf);
+    lp.face_mesh_vertex.resize(nf);
+    lp.face_collinear_ok.resize(nf);
+    for (int f = 0; f < nf; ++f) {
+      bool no_cone = true;
+      for (int c = 0; c < 3; ++c) {
+        lp.face_disk_vertex[f][c] = dv[3 * f + c];
+        lp.face_mesh_vertex[f][c] = topo.from(3 * f + c);
+        no_cone &= p.map->vertex_index_quarters[topo.from(3 * f + c)] == 0;
+      }
+      lp.face_collinear_ok[f] = opt.accept_collinear_faces && no_cone;
+    }
+    LocalRepairOptions lo;
+    lo.rings = opt.local_repair_rings;
+    lo.max_rounds = opt.local_repair_max_moves;
+    lo.max_candidates = opt.local_repair_max_candidates;
+    lo.integer_tolerance = opt.integer_tolerance;
+    const LocalRepairResult lr = local_repair(lp, lo);
+    std::string log = lr.summary();
+    if (lr.changed) {
+      VariableReducer base(n);
+      add_map_constraints(p, base);
+      const VariableReducer before = red;
+      const Eigen::VectorXd x_before = x, y_before = y, x0_before = x0;
+      const core::SparseMatrix t_before = t;
+      red = base;
+      bool consistent = true;
+      for (size_t r = 0; r < rows_committed.size() && consistent; ++r)
+        consistent = red.add_equality(ints[rows_committed[r].first].terms, lr.values[r], -1).status !=
+                     core::RowStatus::inconsistent;
+      bool integral = consistent;
+      if (consistent) {
+        solve();
+        for (size_t i = 0; i < ints.size() && integral; ++i) {
+          double c = 0.0;
+          integral = reduced(ints[i], &c).empty() && std::abs(c - std::round(c)) <= opt.integer_tolerance;
+        }
+      }
+      const std::vector<int> bad2 = integral ? non_positive() : std::vector<int>{};
+      if (integral && bad2.size() < bad.size()) {
+        bad = bad2;
+        res.local_repair_moves = lr.moves;
+        for (size_t r = 0; r < rows_committed.size(); ++r) rows_committed[r].second = lr.values[r];
+        log += "; kept (" + std::to_string(bad.size()) + " non-positive after the re-solve)";
+      } else {
+        red = before;
+        x = x_before, y = y_before, x0 = x0_before, t = t_before;
+        log += integral ? "; not kept (no fewer non-positive faces after the re-solve)" : "; not kept (not integral)";
+      }
+    }
+    res.untangle_log += (res.untangle_log.empty() ? "" : " | ") + log;
+  }
   res.non_positive_before_stiffening = static_cast<int>(bad.size());
   std::unique_ptr<UntangleMesh> um;
   // Vertices whose uv angle sum differs from the cone index ((4 - q) pi/2 interior, (2 - q) pi/2 on
@@ -887,7 +968,13 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
   for (int step = 0; step <= max_steps; ++step) {
     const double scale = rep.initial_scale * std::pow(opt.scale_growth, step);
     const auto ta = std::chrono::steady_clock::now();
-    AttemptResult ar = attempt(prob, scale, opt);
+    // Plain attempts first; the local repair reruns a failed one (a repaired rounding can be harder
+    // for the untangler than the plain one: M2 1k step 1 untangles 7 -> 0 plain, 7 -> 1 -> 1 repaired).
+    QuantizeOptions plain = opt;
+    plain.local_repair = false;
+    QuantizeOptions ar_opt = plain;
+    std::set<int> ar_second;
+    AttemptResult ar = attempt(prob, scale, plain);
     // Cone separation (IGM 2013, 3.2): two adjacent cones rounded onto one grid point; retry the same
     // scale with one coordinate of one of them rounded to its other neighbouring integer.
     std::set<int> second_choice;
@@ -898,13 +985,13 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
       core::log_info("quantize: scale " + std::to_string(scale) + ": " + std::to_string(ar.collapsed_cone_ints.size()) +
                      " cone pair(s) rounded onto one grid point; retrying with " + std::to_string(second_choice.size()) +
                      " cone coordinate(s) on their other neighbouring integer");
-      AttemptResult again = attempt(prob, scale, opt, second_choice);
+      AttemptResult again = attempt(prob, scale, plain, second_choice);
       core::log_info("quantize: scale " + std::to_string(scale) + " separation retry: " + again.outcome);
       const bool better = again.valid || ar.igm.corner_uv.empty() ||
                           (!again.igm.corner_uv.empty() &&
                            again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces);
       const std::vector<int> next = again.collapsed_cone_ints;
-      if (better) ar = std::move(again);
+      if (better) ar = std::move(again), ar_second = second_choice;
       ar.collapsed_cone_ints = next;  // the next retry adds the pairs the last one collapsed
     }
     if (!ar.valid && !opt.round_cut_nodes && ar.outcome.rfind("integer conflict", 0) == 0) {
@@ -912,10 +999,24 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
       // same scale with the cut nodes on integer points before growing the scale (3.2, 4.3).
       core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome +
                      "; retrying with the cut nodes rounded first");
-      QuantizeOptions retry = opt;
+      QuantizeOptions retry = plain;
       retry.round_cut_nodes = true;
       ar = attempt(prob, scale, retry);
       ar.outcome += " (cut nodes rounded)";
+      ar_opt = retry;
+      ar_second.clear();
+    }
+    if (!ar.valid && opt.local_repair && ar.non_positive_before_stiffening > 0) {
+      // Local repair (issue 5): the same rounding, then joint +-1 / +-2 moves of the integer rows
+      // around the non-positive faces (local_repair.h), then the usual untangler / stiffening.
+      QuantizeOptions lro = ar_opt;
+      lro.local_repair = true;
+      AttemptResult again = attempt(prob, scale, lro, ar_second);
+      core::log_info("quantize: scale " + std::to_string(scale) + " local repair retry: " + again.outcome + "; " +
+                     again.untangle_log);
+      if (again.valid || ar.igm.corner_uv.empty() ||
+          (!again.igm.corner_uv.empty() && again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces))
+        ar = std::move(again);
     }
     QuantizeAttempt qa;
     qa.scale = scale;
@@ -926,6 +1027,8 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
     qa.num_non_positive_before_stiffening = ar.non_positive_before_stiffening;
     qa.num_non_positive_after_untangle = ar.non_positive_after_untangle;
     qa.num_stuck_faces = ar.stuck_faces;
+    qa.num_non_positive_before_local_repair = ar.non_positive_before_local_repair;
+    qa.num_local_repair_moves = ar.local_repair_moves;
     rep.attempts.push_back(qa);
     {
       std::ostringstream os;
@@ -946,6 +1049,7 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
       rep.num_rounding_solves = ar.solves;
       rep.num_stiffening_iterations = ar.stiffening_iterations;
       rep.num_merged_cones = ar.num_merged_cones;
+      rep.num_local_repair_moves = ar.local_repair_moves;
       rep.flips_after = ar.validity.num_non_positive_faces - (opt.accept_collinear_faces ? ar.validity.num_collinear_faces : 0);
       rep.num_collinear_faces = ar.validity.num_collinear_faces;
       rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -37,6 +37,9 @@ struct QuantizeOptions {
                                     // is forced off the integers (a half-integer holonomy fixed point
                                     // c = (I-R)^-1 t, 2.5 / 6.3) undo from a per-batch snapshot and try the
                                     // neighbouring integers (a copy per conflict, not per candidate); -1 off
+  bool parity_watch_translations = true;  // parity repair: also re-check the cut translations (class 3)
+                                          // while rounding cones / cut nodes / features (S26 4k: a feature
+                                          // value forced a translation to -48.5 -> a scale step)
   bool untangle_angle_guard = true;  // untangler passes may not move a 2 pi winding between vertices
                                      // (fold-free vertices with a wrong angle sum; angle_sums.h)
   bool untangle_angle_check = true;  // discard an untangled rounded map that changes uv angle sums
@@ -57,6 +60,13 @@ struct QuantizeOptions {
   bool accept_collinear_faces = true;  // zero-area uv faces with three distinct collinear corners and no
                                        // cone corner do not invalidate the IGM (angle sums still checked;
                                        // extract handles them exactly); coincident corners always do
+  bool local_repair = true;         // after rounding, move the integer rows (cones, feature iso-values,
+                                    // cut translations) constraining the vertices near non-positive
+                                    // faces jointly by +-1 / +-2 at the same scale (local_repair.h)
+                                    // before the untangler, stiffening and a scale step
+  int local_repair_rings = 3;       // ... rows of the vertices within this many rings of the bad faces
+  int local_repair_max_moves = 40;  // ... at most this many moves per attempt
+  int local_repair_max_candidates = 48;  // ... candidate rows per move (nearest first)
   int repair_untangle_max_ring = 4;  // untangler after rounding (integers fixed): local passes on the
                                      // 2-, 4-, 8-rings of the folds up to this ring (0: none)
   bool repair_untangle_global = false;  // ... and a global pass (was always run; it never completed a
@@ -74,6 +84,8 @@ struct QuantizeAttempt {
   int num_non_positive_before_stiffening = -1;  // right after rounding (before any repair)
   int num_non_positive_after_untangle = -1;     // after the untangler with the integers fixed
   int num_stuck_faces = 0;                      // non-positive faces whose vertices are all fixed
+  int num_non_positive_before_local_repair = -1;  // right after rounding, when the local repair ran
+  int num_local_repair_moves = 0;               // integer row moves kept by the local repair
   long long expected_quads = 0;
 };
 
@@ -90,6 +102,7 @@ struct QuantizeReport {
   int num_rounding_solves = 0;      // linear solves in the final attempt
   int num_stiffening_iterations = 0; // in the final attempt
   int num_merged_cones = 0;         // coincident cone pairs collapsed in the final attempt
+  int num_local_repair_moves = 0;   // integer row moves of the local repair in the final attempt
   int flips_before = 0;             // non-positive input triangles (exact)
   int flips_after_untangle = 0;     // non-positive after the pre-rounding untangler (exact)
   int bad_angle_sums_before = 0;    // vertices whose uv angle sum differs from the cone index (input)

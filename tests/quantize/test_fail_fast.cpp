@@ -17,6 +17,8 @@ QuantizeOptions close_cone_options() {
   QuantizeOptions o;
   o.target_faces = 10;
   o.max_scale_steps = 12;
+  o.local_repair = false;  // these tests need failing first scales; the local repair makes this box valid at
+                           // the first scale (test_local_repair.cpp)
   return o;
 }
 

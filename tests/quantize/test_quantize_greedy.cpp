@@ -147,6 +147,8 @@ TEST(QuantizeGreedy, CloseConesGrowTheScaleOrFailCleanly) {
   QuantizeOptions o;
   o.target_faces = 10;
   o.max_scale_steps = 12;
+  o.local_repair = false;  // the scale growth itself; the local repair makes this case valid at the first
+                           // scale (test_local_repair.cpp, LocalRepair.CoincidentConesAcross...)
   const QuantizeResult r = quantize_seamless_map(m, o);
   ASSERT_TRUE(r.validity.valid) << r.validity.summary();
   EXPECT_GT(r.report.scale_steps, 0);
