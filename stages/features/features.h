@@ -70,7 +70,9 @@ struct FeaturesOptions {
   // only quads with an angle below refine_flip_below_angle_deg. Measured with the flips: M4 fails ->
   // 10 its, S26 17 -> 9 its, S22 / S24 / S5 / S7 / S8 / M1 / M2 / fandisk within one iteration. Off by
   // default: RspRobustness.MamboM9ConvergesWithInertiaCorrection then needs 62 its (53 with
-  // refine_flip_below_angle_deg = 20) instead of 26, above its bound of 40.
+  // refine_flip_below_angle_deg = 20) instead of 26, above its bound of 40. Lead's run at 4k (session 5,
+  // same binary, flips on / off): mambo_S1_evocube converges only with them, but quantize then overshoots
+  // more: S22 5717 / 4015 quads, M6 10926 / 8039, S31 22696 / 11443, S26 5749 / 5651, S8 5616 / 5576.
   bool refine_flip_slivers = false;
   double refine_flip_max_dihedral_deg = 1.0;
   double refine_flip_below_angle_deg = 180.0;
