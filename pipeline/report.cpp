@@ -23,6 +23,14 @@ Json stage_records_json(const std::vector<StageRecord>& records) {
   }
   return stages;
 }
+
+// The records of the whole mesh (per-component runs are summarized elsewhere).
+std::vector<StageRecord> whole_mesh_records(const std::vector<StageRecord>& records) {
+  std::vector<StageRecord> out;
+  for (const auto& r : records)
+    if (r.component < 0) out.push_back(r);
+  return out;
+}
 }  // namespace
 
 Json success_report(const Config& config, const RunResult& result) {
@@ -58,9 +66,7 @@ Json success_report(const Config& config, const RunResult& result) {
 }
 
 Json running_report(const Config& config, const std::vector<StageRecord>& finished) {
-  std::vector<StageRecord> whole_mesh;
-  for (const auto& r : finished)
-    if (r.component < 0) whole_mesh.push_back(r);
+  const std::vector<StageRecord> whole_mesh = whole_mesh_records(finished);
   return {{"status", "running"},
           {"last_stage", whole_mesh.empty() ? std::string() : whole_mesh.back().stage},
           {"stages", stage_records_json(whole_mesh)},
@@ -74,10 +80,7 @@ Json failure_report(const std::string& stage, core::ErrorCode code, const std::s
             {"error", core::error_code_name(code)},
             {"exit_code", core::exit_status(code)},
             {"message", message}};
-  std::vector<StageRecord> whole_mesh;  // per-component records are summarized by the failure message
-  for (const auto& r : finished)
-    if (r.component < 0) whole_mesh.push_back(r);
-  j["stages"] = stage_records_json(whole_mesh);
+  j["stages"] = stage_records_json(whole_mesh_records(finished));  // components: in the failure message
   return j;
 }
 

@@ -107,16 +107,15 @@ GateResult evaluate_gate(const Summary& s, const std::vector<ModelThresholds>& t
     count_at_most("rsp Newton iterations", r->fact("rsp_iterations"), t.max_rsp_iterations);
     count_at_most("flipped triangles after integrate", r->fact("integrate_flips"), t.max_integrate_flips);
     count_at_most("quads", r->num("num_faces"), t.max_quads);
-    if (t.min_quads >= 0 && !(r->num("num_faces") >= t.min_quads)) {
-      std::ostringstream m;
-      m << t.model << ": quads " << r->num("num_faces") << " < " << t.min_quads;
-      g.failures.push_back(m.str());
-    }
-    if (t.min_scaled_jacobian >= -1 && !(r->num("scaled_jacobian_min") >= t.min_scaled_jacobian)) {
-      std::ostringstream m;
-      m << t.model << ": scaled Jacobian min " << r->num("scaled_jacobian_min") << " < " << t.min_scaled_jacobian;
-      g.failures.push_back(m.str());
-    }
+    auto at_least = [&](const char* what, double value, double limit, bool checked) {
+      if (checked && !(value >= limit)) {
+        std::ostringstream m;
+        m << t.model << ": " << what << " " << value << " < " << limit;
+        g.failures.push_back(m.str());
+      }
+    };
+    at_least("quads", r->num("num_faces"), t.min_quads, t.min_quads >= 0);
+    at_least("scaled Jacobian min", r->num("scaled_jacobian_min"), t.min_scaled_jacobian, t.min_scaled_jacobian >= -1);
     if (t.hausdorff >= 0 && !(r->num("hausdorff") <= t.hausdorff)) {
       std::ostringstream m;
       m << t.model << ": Hausdorff " << r->num("hausdorff") << " > threshold " << t.hausdorff;

@@ -17,9 +17,6 @@
 namespace rsp::pipeline::bench {
 namespace fs = std::filesystem;
 
-namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 bool read_json_file(const std::string& path, Json& out) {
   std::ifstream in(path);
   if (!in) return false;
@@ -30,6 +27,9 @@ bool read_json_file(const std::string& path, Json& out) {
     return false;
   }
 }
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 void fill_process(Row& r, const ProcessResult& p, double time_limit) {
   r.exit_code = p.exit_code;

@@ -57,6 +57,9 @@ Row skipped_row(const std::string& model, const std::string& tool, const std::st
 constexpr double kMaxHausdorffFraction = 0.5;
 void check_output_mesh(Row& row);
 
+// Parses a JSON file; false (out untouched) if it is missing or malformed.
+bool read_json_file(const std::string& path, Json& out);
+
 // Last non-empty lines of a log file (for failure messages), joined by " | ".
 std::string log_tail(const std::string& path, int lines);
 

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "benchmarks/batch/row.h"
 #include "core/error.h"
+#include "pipeline/product.h"
 
 namespace rsp::pipeline::bench {
 namespace fs = std::filesystem;
@@ -15,18 +15,18 @@ using core::Error;
 using core::ErrorCode;
 
 namespace {
-const char* const kStages[] = {"load", "features", "frame_field", "rsp", "cut", "integrate", "quantize", "extract"};
-
-bool read_json(const fs::path& p, Json& out) {
-  std::ifstream in(p);
-  if (!in) return false;
-  try {
-    out = Json::parse(in);
-    return out.is_object();
-  } catch (const std::exception&) {
-    return false;
-  }
+// Stage names in pipeline order.
+const std::vector<std::string>& stage_names() {
+  static const std::vector<std::string> names = [] {
+    const StageRegistry registry = product_registry();  // kept alive: stages() refers into it
+    std::vector<std::string> v;
+    for (const auto& s : registry.stages()) v.push_back(s.name);
+    return v;
+  }();
+  return names;
 }
+
+bool read_json(const fs::path& p, Json& out) { return read_json_file(p.string(), out) && out.is_object(); }
 
 std::string num(const Json& j, const char* key, int prec = -1) {
   if (!j.is_object()) return "";
@@ -111,9 +111,10 @@ std::vector<StageTableRow> read_stage_table(const std::string& run_dir) {
       // A killed run: the stage after the last finished one was running.
       if (r.stage.empty() && r.status != "ok" && report.value("status", "") == "running") {
         const std::string last = report.value("last_stage", "");
-        for (size_t i = 0; i + 1 < std::size(kStages); ++i)
-          if (last == kStages[i]) r.stage = kStages[i + 1];
-        if (last.empty()) r.stage = kStages[0];
+        const auto& names = stage_names();
+        for (size_t i = 0; i + 1 < names.size(); ++i)
+          if (last == names[i]) r.stage = names[i + 1];
+        if (last.empty()) r.stage = names.front();
       }
     }
     rows.push_back(std::move(r));
@@ -126,9 +127,9 @@ std::string stage_table_markdown(const std::vector<StageTableRow>& rows) {
   std::ostringstream o;
   o << "| model | status | sharp kept / dropped | curves (dropped) | cones | rsp its | max\\|G\\| | globalization "
        "| integrate flips LS -> reweighted | quantize flips in -> untangled | quads (target) | scale steps ";
-  for (const char* s : kStages) o << "| " << s << " s ";
+  for (const auto& s : stage_names()) o << "| " << s << " s ";
   o << "| total s |\n|---|---|---|---|---|---|---|---|---|---|---|---|";
-  for (size_t i = 0; i < std::size(kStages); ++i) o << "---|";
+  for (size_t i = 0; i < stage_names().size(); ++i) o << "---|";
   o << "---|\n";
   int ok = 0;
   for (const auto& r : rows) {
@@ -151,7 +152,7 @@ std::string stage_table_markdown(const std::vector<StageTableRow>& rows) {
       << " | " << arrow(num(q, "flips_before"), num(q, "flips_after_untangle")) << " | " << quads << " | "
       << num(q, "scale_steps") << " |";
     double total = 0.0;
-    for (const char* s : kStages) {
+    for (const auto& s : stage_names()) {
       auto it = std::find_if(r.stage_seconds.begin(), r.stage_seconds.end(), [&](const auto& p) { return p.first == s; });
       if (it == r.stage_seconds.end()) {
         o << " |";
