@@ -13,6 +13,10 @@
 //     escalation: the solver of session 4)
 //   --no-early-stop: RspOptions::stall_stop_iterations = 0 (run to max_iterations however slow the progress)
 //   --no-inertia: RspOptions::inertia_correction = false
+//   --no-restart: RspOptions::inertia_restart = false (no inertia-corrected restart after a failed solve: the
+//     default solver of session 5, a baseline in the same binary)
+//   --brief: one line per mesh: its, attempts (its of a failed first attempt), max|G|, rsp CPU s, status,
+//     a digest of the solution (sum of |u| + |v| + |theta| and max|x|, to compare two solvers) and the globalization
 //   --session4: the solver of session 4 (inertia_correction, inertia_fallback, second_order_correction and
 //     full_dual_step off, no early stop): a baseline in the same binary
 //   --random-start SEED: u, v uniform in [-1, 1] (std::mt19937(SEED)), theta = 0 (paper 6.2 / Fig. 21 start)
@@ -28,6 +32,7 @@
 // Run one mesh per process under `timeout` for a per-mesh time limit (scripts in the rsp note).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <cstdio>
 #include <exception>
@@ -66,6 +71,8 @@ struct Flags {
   bool no_early_stop = false;        // RspOptions::stall_stop_iterations = 0
   bool no_inertia = false;           // RspOptions::inertia_correction = false
   bool session4 = false;             // the session-4 solver (see the header)
+  bool no_restart = false;           // RspOptions::inertia_restart = false
+  bool brief = false;                // one line per mesh with a solution digest
   int random_start = -1;             // >= 0: random u, v start with this seed
   double cusp_angle = -1;     // >= 0: FeaturesOptions::cusp_angle_deg
   double flip_obtuse = -1;    // >= 0: FeaturesOptions::flip_obtuse_angle_deg
@@ -286,8 +293,10 @@ void census_mesh(const std::string& name, const core::Mesh& mesh, double t_load,
     if (flags.no_inertia_fallback) ro.inertia_fallback = false;
     if (flags.no_early_stop) ro.stall_stop_iterations = 0;
     if (flags.no_inertia) ro.inertia_correction = false;
+    if (flags.no_restart) ro.inertia_restart = false;
     if (flags.session4) {
       ro.inertia_correction = ro.inertia_fallback = ro.second_order_correction = ro.full_dual_step = false;
+      ro.inertia_restart = false;
       ro.stall_stop_iterations = 0;
     }
     std::vector<double> x0;
@@ -297,13 +306,27 @@ void census_mesh(const std::string& name, const core::Mesh& mesh, double t_load,
       x0.assign(2 * topo.num_vertices() + topo.num_faces(), 0.0);
       for (int k = 0; k < 2 * topo.num_vertices(); ++k) x0[k] = unit(rng);
     }
-    ro.throw_on_failure = !flags.diagnose;
+    ro.throw_on_failure = !(flags.diagnose || flags.brief);
     if (flags.max_iterations > 0) ro.max_iterations = flags.max_iterations;
     t0 = Clock::now();
     const double c0 = cpu_seconds();
     const stages::RspSolution sol = stages::solve_rsp(topo, geom, field, fm.edge_constrained, ro, {}, x0);
     t_rsp = since(t0);
     cpu_rsp = cpu_seconds() - c0;
+    if (flags.brief) {
+      double sum = 0, mx = 0;
+      for (const auto* vec : {&sol.u, &sol.v, &sol.theta})
+        for (double x : *vec) sum += std::abs(x), mx = std::max(mx, std::abs(x));
+      char first[64] = "";
+      if (sol.attempts > 1) std::snprintf(first, sizeof first, " (attempt 1: %d its, %.2f s)", sol.first_attempt_iterations,
+                                          sol.first_attempt_seconds);
+      std::printf("%-18s its %3d attempts %d%s max|G| %.2e rsp_cpu %.2f %s digest %.12e %.12e | %s%s%s\n", name.c_str(),
+                  sol.iterations, sol.attempts, first, sol.max_residual, cpu_rsp,
+                  sol.converged ? "converged" : "NOT_CONVERGED", sum, mx, sol.globalization.c_str(),
+                  sol.converged ? "" : " | ", sol.converged ? "" : sol.failure.c_str());
+      std::fflush(stdout);
+      return;
+    }
     if (flags.markdown) {
       std::printf("| %s | %d | %d / %d (%d cusp) | %d | %d | %d | %.2e | %s | %.2f | %s |\n", name.c_str(), faces, kept,
                   dropped, frep.num_cusp_edges_dropped, frep.num_cap_flips, cones, sol.iterations, sol.max_residual,
@@ -363,6 +386,8 @@ int main(int argc, char** argv) {
     else if (a == "--no-early-stop") flags.no_early_stop = true;
     else if (a == "--no-inertia") flags.no_inertia = true;
     else if (a == "--session4") flags.session4 = true;
+    else if (a == "--no-restart") flags.no_restart = true;
+    else if (a == "--brief") flags.brief = true;
     else if (a == "--random-start" && i + 1 < argc) flags.random_start = std::stoi(argv[++i]);
     else if (a == "--cusp-angle" && i + 1 < argc) flags.cusp_angle = std::stod(argv[++i]);
     else if (a == "--flip-obtuse" && i + 1 < argc) flags.flip_obtuse = std::stod(argv[++i]);
@@ -375,7 +400,7 @@ int main(int argc, char** argv) {
       std::printf("usage: rsp_census [--no-features] [--authors-only] [--max-iterations N] [--no-header] [--verbose]\n"
                   "                  [--markdown] [--diagnose] [--sectors] [--no-pin-odd-cones] [--expansion] [--inertia]\n"
                   "                  [--no-inertia-fallback] [--no-early-stop] [--random-start SEED]\n"
-                  "                  [--no-inertia] [--session4]\n"
+                  "                  [--no-inertia] [--session4] [--no-restart] [--brief]\n"
                   "                  [--cusp-angle DEG]\n"
                   "                  [--flip-obtuse DEG] [--cusp-branch] [--write-features DIR] [mesh ...]\n"
                   "  default meshes: every .obj/.off in the shared mesh folder and its mambo/ sub-folder\n");

@@ -84,8 +84,14 @@ const OptionTable<RspOptions>& rsp_options_table() {
                    "Test every Newton step's inertia (the Cholesky of the primal Schur complement that the solve "
                    "does anyway, at shift 0); a step that fails is replaced by one with a larger proximal term, "
                    "taken with the merit line search, unless the authors' rule accepts it at once without max|G| "
-                   "growing. Off by default: M9 and cow converge with it (31 and 33 its), but a synthetic 20 deg "
-                   "feature wedge then fails (plain steps: 27 its); solves whose steps pass take the same steps.")
+                   "growing. Off by default (a synthetic 20 deg feature wedge fails with it, plain steps: 27 its); "
+                   "failed solves get it through inertia_restart (M9: 31 its, cow: 33); solves whose steps pass "
+                   "take the same steps.")
+          .boolean("inertia_restart", &RspOptions::inertia_restart,
+                   "When a solve with inertia_correction off fails (no progress, line search collapse, "
+                   "max_iterations), restart it once from the initial x with inertia_correction on; that attempt "
+                   "stops after stall_stop_iterations without progress. No restart when every Newton step passed "
+                   "the inertia test.")
           .boolean("inertia_fallback", &RspOptions::inertia_fallback,
                    "When the merit line search stalls or collapses too, every later merit step must also pass the "
                    "inertia test (proximal term increased until it does).")
@@ -134,7 +140,8 @@ void register_rsp_stage(StageRegistry& registry) {
   registry.add_codec(rsp_artifact_codec());
   StageDef s;
   s.name = "rsp";
-  s.version = 2;  // 2: inertia fallback of the merit search, second-order correction, full dual step, early stop
+  s.version = 3;  // 2: inertia fallback of the merit search, second-order correction, full dual step, early stop;
+                  // 3: inertia-corrected restart of failed solves
   s.options = &rsp_options_table();
   s.inputs = {"features", "frame_field"};
   s.output = kRspArtifactType;
@@ -198,6 +205,9 @@ void register_rsp_stage(StageRegistry& registry) {
                    {"lu_fallbacks", r.lu_fallbacks},
                    {"merit_steps", r.merit_steps},
                    {"globalization", r.globalization},
+                   {"attempts", r.attempts},
+                   {"first_attempt_iterations", r.first_attempt_iterations},
+                   {"newton_steps_not_passing_inertia", r.newton_steps_not_passing_inertia},
                    {"inertia_corrections", r.inertia_corrections},
                    {"saddle_steps_kept", r.saddle_steps_kept},
                    {"inertia_steps", r.inertia_steps},

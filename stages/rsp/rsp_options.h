@@ -70,8 +70,15 @@ struct RspOptions {
   // It makes M9 (31 its) and cow (33 its) converge, but it is still OFF by default: on the synthetic
   // 20 deg wedge of FrameFieldWedges.NarrowSectorBecomesAQuadCorner it takes 185 inertia-corrected merit
   // steps and fails after 200 its (max|G| 4.4e-5), where the plain steps converge in 27 its (lead's
-  // measurement, session 5). A rule that leaves the corrected steps when they stall is not written.
+  // measurement, session 5). Since session 6 the default reaches them by a restart (inertia_restart below).
   bool inertia_correction = false;
+  // Config key rsp.inertia_restart (issue 8): when the solve with inertia_correction off fails (no
+  // progress over stall_stop_iterations, line search collapse, max_iterations), it is restarted once
+  // from the initial x with inertia_correction on; that attempt stops after stall_stop_iterations
+  // without progress in any mode. Solves that converge at once are unchanged (same steps). M9: 31 its
+  // after the failed attempt, cow 33. RspSolution::attempts / globalization say which attempt converged.
+  // No restart when every Newton step of the failed attempt passed the inertia test (same steps again).
+  bool inertia_restart = true;
   // Config key rsp.inertia_fallback: escalation of the merit fallback (issues 3, 8). When its line search
   // stalls too (stall_iterations consecutive merit steps t < stall_step) or collapses, every further merit
   // step must also pass the inertia test (proximal increased until the primal Schur complement is
@@ -148,6 +155,15 @@ struct RspSolution {
                                 // it took over, why (stalled / collapsed), its step count and the largest
                                 // proximal (curvature) increase; also logged at info level
   std::string failure;          // message of the failure when converged = false (throw_on_failure off)
+  // Restart policy (RspOptions::inertia_restart): 2 = the first attempt failed and the solution (log,
+  // iterations, counters) is the inertia-corrected restart's; seconds covers both attempts.
+  int attempts = 1;
+  int newton_steps_not_passing_inertia = 0;  // authors'-rule Newton steps (inertia_correction off) whose inertia
+                                             // test failed or was not made; 0 after a failure: no restart (it
+                                             // would take the same steps)
+  int first_attempt_iterations = 0;    // Newton iterations of the failed first attempt (attempts == 2)
+  double first_attempt_seconds = 0;
+  std::string first_attempt_failure;   // its failure message
 };
 
 }  // namespace rsp::stages

@@ -80,9 +80,15 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   return solve_rsp(topo, geom, field, edge_constrained, options, RspTargets{});
 }
 
-RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom, const FrameField& field,
-                      const std::vector<char>& edge_constrained, const RspOptions& options,
-                      const RspTargets& targets, const std::vector<double>& initial_guess) {
+namespace {
+
+// One Newton-KKT solve from initial_guess with these options. restart_attempt: the inertia-corrected
+// restart of solve_rsp (RspOptions::inertia_restart), whose no-progress stop applies in every mode
+// from its first iteration (the corrected steps alone can crawl for max_iterations: wedge, 185 steps).
+RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& geom, const FrameField& field,
+                          const std::vector<char>& edge_constrained, const RspOptions& options,
+                          const RspTargets& targets, const std::vector<double>& initial_guess,
+                          bool restart_attempt) {
   using clock = std::chrono::steady_clock;
   const auto t_start = clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t_start).count(); };
@@ -280,6 +286,7 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
       if (!options.inertia_correction) {
         d = solve_kkt(k, kkt.rhs(cur), it + 1);
         plain_inertia = kkt_solver.last_inertia();
+        if (plain_inertia != 1) ++sol.newton_steps_not_passing_inertia;
       } else if (!kkt_solver.solve_if_convex(kkt, k, kkt.rhs(cur), d, kkt_context(it + 1))) {
         // Inertia test failed (issue 8): H is not positive definite on ker [J; A], so the Newton step
         // may head for a saddle and, as the iterate moves, the KKT matrix turns singular (M9: steps
@@ -512,7 +519,8 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
         std::fprintf(stderr, "rsp: merit line search made no progress for %d iterations: its steps must pass the inertia "
                      "test from iteration %d on\n", std::max(window / 3, 1), it + 2);
     }
-    const bool last_resort = !options.merit_fallback || (merit_mode && (!options.inertia_fallback || inertia_mode));
+    const bool last_resort = restart_attempt || !options.merit_fallback ||
+                             (merit_mode && (!options.inertia_fallback || inertia_mode));
     if (last_resort && no_progress(window)) {
       std::ostringstream os;
       os.precision(3);
@@ -605,6 +613,54 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     std::fprintf(stderr, "rsp: %s in %d iterations, max|G| %.2e, %.3fs\n", sol.converged ? "converged" : "NOT converged",
                  it, sol.max_residual, sol.seconds);
   return sol;
+}
+
+}  // namespace
+
+RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom, const FrameField& field,
+                      const std::vector<char>& edge_constrained, const RspOptions& options,
+                      const RspTargets& targets, const std::vector<double>& initial_guess) {
+  // Restart policy (RspOptions::inertia_restart, issue 8): the default steps first, so every solve that
+  // converges with them is unchanged; when they fail (no progress, line search collapse, no convergence
+  // in max_iterations) a second solve from the same initial x with every Newton step inertia-tested.
+  // Not the other order: the corrected steps stall where the plain ones converge (wedge of
+  // FrameFieldWedges.NarrowSectorBecomesAQuadCorner), and the plain steps do not recover from their
+  // stalled iterate (no progress at it 70), hence a restart rather than a switch.
+  const bool may_restart = options.inertia_restart && !options.inertia_correction;
+  RspOptions first = options;
+  if (may_restart) first.throw_on_failure = false;
+  RspSolution sol = solve_attempt(topo, geom, field, edge_constrained, first, targets, initial_guess, false);
+  if (sol.converged || !may_restart) return sol;
+  if (sol.newton_steps_not_passing_inertia == 0) {
+    // Every Newton step of the authors' rule passed the inertia test, and the merit steps do not
+    // depend on inertia_correction: the restart would repeat the same steps (M4, mambo_S1_evocube).
+    sol.globalization += "; no inertia-corrected restart: every Newton step passed the inertia test, so it "
+                         "would repeat the same steps";
+    if (options.throw_on_failure) throw Error(ErrorCode::stage_failed, sol.failure);
+    return sol;
+  }
+  core::log_info("rsp: attempt 1 (default steps) failed after " + std::to_string(sol.iterations) +
+                 " Newton iterations: restarting from the initial x with inertia_correction (" + sol.failure + ")");
+  RspOptions second = options;
+  second.inertia_correction = true;
+  second.throw_on_failure = false;
+  RspSolution again = solve_attempt(topo, geom, field, edge_constrained, second, targets, initial_guess, true);
+  again.attempts = 2;
+  again.first_attempt_iterations = sol.iterations;
+  again.first_attempt_seconds = sol.seconds;
+  again.first_attempt_failure = sol.failure;
+  again.seconds += sol.seconds;
+  again.lu_fallbacks += sol.lu_fallbacks;
+  again.newton_steps_not_passing_inertia = sol.newton_steps_not_passing_inertia;  // attempt 1's (the reason to restart)
+  again.globalization = "inertia-corrected restart " + std::string(again.converged ? "converged" : "failed") +
+                        " (attempt 2; attempt 1 with the default steps failed after " + std::to_string(sol.iterations) +
+                        " iterations, " + sol.globalization + "): " + again.globalization;
+  if (!again.converged) {
+    again.failure = "rsp: both attempts failed; attempt 1 (default steps): " + sol.failure +
+                    "; attempt 2 (restart with inertia_correction): " + again.failure;
+    if (options.throw_on_failure) throw Error(ErrorCode::stage_failed, again.failure);
+  }
+  return again;
 }
 
 }  // namespace rsp::stages

@@ -8,6 +8,7 @@
 // Failure (line search collapse, no convergence within max_iterations, no progress over
 // RspOptions::stall_stop_iterations once every fallback is engaged, singular KKT, more rows than
 // unknowns) throws core::Error(stage_failed) whose message carries the last residuals and the worst row.
+// A failed solve is first restarted once with RspOptions::inertia_correction (RspOptions::inertia_restart).
 #pragma once
 #include <vector>
 

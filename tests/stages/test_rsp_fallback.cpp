@@ -173,7 +173,8 @@ TEST(RspFallback, CowConvergesWithTheInertiaCorrectedSteps) {
   // ker [J; A]: they head for a saddle). The session-4 solver took them and ended after 200 its at
   // max|G| 2.4e-3 (17.6 s CPU, measured with rsp_census --session4); with inertia_correction (off by
   // default, see rsp_options.h) the one that raises max|G| is replaced by an inertia-corrected merit
-  // step and the solve converges (measured 33 its, 4.1 s CPU). The default stops early ("no progress").
+  // step and the solve converges (measured 33 its, 4.1 s CPU). The default's first attempt stops early
+  // ("no progress", 59 its); since session 6 the default then restarts with these steps (inertia_restart).
   const std::string path = std::string(RSP_SHARED_DATA_DIR) + "/cow.obj";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "missing " << path;
   const stages::LoadResult loaded = stages::load_mesh(path);
