@@ -10,6 +10,11 @@
 //   --no-local-repair: quantize.local_repair = false (greedy rounding + scale steps only);
 //   --no-parity-watch: quantize.parity_watch_translations = false (--no-local-repair --no-parity-watch:
 //   the session-4 behaviour); --lr-rings N, --lr-candidates N: local repair options;
+//   --set KEY=VALUE: any quantize option of the stage's table (pipeline/quantize_adapter.cpp), e.g.
+//   --set keep_feature_order=false (repeatable; JSON values);
+//   --parity-class N: quantize.parity_repair_max_class = N;
+//   --session5: the session-5 behaviour (options added in session 6 off: parity_repair_translations,
+//   retry_locked_cone_faces; max_seconds = 0); --max-seconds S: quantize.max_seconds = S;
 //   --no-guard: untangle without the angle-sum guard (quantize.untangle_angle_guard = false);
 //   --run-all: also run rsp on the meshes where it is known not to converge yet (otherwise their
 //   rows say "rsp failed" without running it). A stage that throws is reported in its row.
@@ -34,6 +39,7 @@
 #include "core/log.h"
 #include "core/mesh.h"
 #include "core/mesh_io.h"
+#include "pipeline/quantize_adapter.h"
 #include "quantize/angle_sums.h"
 #include "quantize/feature_sectors.h"
 #include "quantize/from_integrate.h"
@@ -60,6 +66,22 @@ int g_lr_rings = -1, g_lr_candidates = -1;  // --lr-rings N / --lr-candidates N:
 bool g_guard = true;  // --no-guard: untangler without the angle-sum guard  // --diagnose: only the pre-rounding checks and the untangler, no rounding
 int g_max_steps = -1;  // QuantizeOptions::max_scale_steps when >= 0
 std::vector<double> g_targets = {1000, 4000, 16000};
+std::vector<std::pair<std::string, std::string>> g_sets;
+double g_max_seconds = -1.0;  // --max-seconds S: quantize.max_seconds
+bool g_old = false;  // --session5: the session-5 defaults of the options added in session 6
+int g_parity_class = -2;  // --parity-class N: QuantizeOptions::parity_repair_max_class (3: also translations)  // --set KEY=VALUE (quantize option table)
+
+// Applies the --set options through the stage's option table (validated like a config).
+quantize::QuantizeOptions with_sets(const quantize::QuantizeOptions& in) {
+  if (g_sets.empty()) return in;
+  const auto& table = pipeline::quantize_options_table();
+  pipeline::Json j = table.to_json(in);
+  for (const auto& [k, v] : g_sets) j[k] = pipeline::Json::parse(v);
+  quantize::QuantizeOptions out = table.parse(j, "quantize", ".");
+  out.target_faces = in.target_faces;
+  out.target_edge_length = in.target_edge_length;
+  return out;
+}
 // rsp does not converge on these yet (issue 8, another helper): skipped unless --run-all.
 const std::set<std::string> kKnownRspFailures = {"M9.obj", "S22.obj", "S26.obj", "S7.obj",
                                                  "S9.obj", "S25.obj", "mambo_S1_evocube.obj"};
@@ -162,6 +184,10 @@ void census(const std::string& path) {
       opt.parity_watch_translations = g_parity_watch;
       if (g_lr_rings >= 0) opt.local_repair_rings = g_lr_rings;
       if (g_lr_candidates >= 0) opt.local_repair_max_candidates = g_lr_candidates;
+      opt = with_sets(opt);
+      if (g_parity_class >= -1) opt.parity_repair_max_class = g_parity_class;
+      if (g_old) opt.parity_repair_translations = false, opt.retry_locked_cone_faces = false, opt.max_seconds = 0.0;
+      if (g_max_seconds >= 0.0) opt.max_seconds = g_max_seconds;
       const auto t0 = Clock::now();
       const std::clock_t c0 = std::clock();
       auto cpu = [&]() { return double(std::clock() - c0) / CLOCKS_PER_SEC; };
@@ -207,6 +233,20 @@ int main(int argc, char** argv) {
       for (std::string tok; std::getline(ss, tok, ',');) g_targets.push_back(std::stod(tok));
     } else if (a == "--max-steps" && i + 1 < argc) {
       g_max_steps = std::stoi(argv[++i]);
+    } else if (a == "--set" && i + 1 < argc) {
+      const std::string kv = argv[++i];
+      const size_t eq = kv.find('=');
+      if (eq == std::string::npos) {
+        std::fprintf(stderr, "--set needs KEY=VALUE, got %s\n", kv.c_str());
+        return 2;
+      }
+      g_sets.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
+    } else if (a == "--max-seconds" && i + 1 < argc) {
+      g_max_seconds = std::stod(argv[++i]);
+    } else if (a == "--session5") {
+      g_old = true;
+    } else if (a == "--parity-class" && i + 1 < argc) {
+      g_parity_class = std::stoi(argv[++i]);
     } else if (a == "--no-guard") {
       g_guard = false;
     } else if ((a == "--lr-rings" || a == "--lr-candidates") && i + 1 < argc) {

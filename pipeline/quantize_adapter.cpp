@@ -60,6 +60,16 @@ const OptionTable<QuantizeOptions>& quantize_options_table() {
           .boolean("parity_watch_translations", &QuantizeOptions::parity_watch_translations,
                    "Parity repair also re-checks the cut translations while cones, cut nodes and features are "
                    "rounded.")
+          .boolean("parity_repair_translations", &QuantizeOptions::parity_repair_translations,
+                   "Parity repair also while the cut translations are rounded (S5 and S8 at 4000 quads stopped on a "
+                   "translation forced to a half integer by the ones rounded before it).")
+          .boolean("retry_locked_cone_faces", &QuantizeOptions::retry_locked_cone_faces,
+                   "A face left non-positive with all corners fixed by the integers and a cone corner (a cone "
+                   "rounded onto a nearby feature line) joins the cone separation retries at the same scale.")
+          .number("max_seconds", &QuantizeOptions::max_seconds,
+                  "Time budget of the stage in process CPU seconds: no new attempt, batch or scale step starts "
+                  "after it and the stage fails with a 'time budget exceeded' error; 0: no limit.",
+                  Range::at_least(0.0))
           .integer<int>("repair_untangle_max_ring", &QuantizeOptions::repair_untangle_max_ring,
                         "Untangler after rounding (integers fixed): local passes on the 2-, 4-, 8-rings of the "
                         "folds up to this ring (0: none).",
@@ -134,9 +144,10 @@ void register_quantize_stage(StageRegistry& registry) {
   registry.add_codec(quantize_artifact_codec());
   StageDef s;
   s.name = "quantize";
-  s.version = 4;  // 2: angle guard, cone separation, feature order, 2^(1/4) steps; 3: collinear faces
+  s.version = 5;  // 2: angle guard, cone separation, feature order, 2^(1/4) steps; 3: collinear faces
                   // accepted, repair untangler without the global pass; 4: local repair of a rounding,
-                  // parity watch of cut translations
+                  // parity watch of cut translations; 5: parity repair of cut translations, retries of
+                  // cone-locked faces, CPU time budget
   s.options = &quantize_options_table();
   s.inputs = {"features", "frame_field", "integrate"};
   s.output = kQuantizeArtifactType;

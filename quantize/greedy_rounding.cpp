@@ -7,6 +7,8 @@
 #include <memory>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -50,9 +52,13 @@ struct Problem {
   std::vector<Vector2d> target_uv;  // #H: disk-chart uv at scale 1 the rounding fits (untangled input)
   std::vector<std::array<Vector2d, 3>> shape3d;  // #F: 3D triangle in a local frame, scaled to the uv area
   std::vector<std::array<int, 3>> disk_faces;    // #F: disk vertices of the corners
+  std::clock_t deadline = std::numeric_limits<std::clock_t>::max();  // process CPU clock (max_seconds)
 };
 
 int var(int dv, int k) { return 2 * dv + k; }
+
+bool out_of_time(const Problem& p) { return std::clock() > p.deadline; }
+const char* const kTimeBudget = "time budget exceeded (quantize.max_seconds)";
 
 Problem make_problem(const SeamlessMap& map) {
   Problem p;
@@ -446,6 +452,7 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
         }
     }
   }
+  std::string reject_why;  // why the last tried value was rejected (the far-rounding log, issue 5)
   // True if a pair is fixed out of order; prune: drop the pairs fixed in order.
   auto order_violated = [&](bool prune) {
     size_t o = 0;
@@ -454,7 +461,15 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
       const OrderPair& op = order_pairs[order_open[i]];
       double ca = 0.0, cb = 0.0;
       const bool fixed = red.expression(op.va, &ca).empty() && red.expression(op.vb, &cb).empty();
-      if (fixed && (cb - ca) * op.sign < 0.5) bad = true;
+      if (fixed && (cb - ca) * op.sign < 0.5) {
+        if (!bad && !prune) {
+          std::ostringstream os;
+          os << "order of disk vertices " << op.va / 2 << " / " << op.vb / 2 << " (axis " << op.va % 2 << ": " << ca
+             << " / " << cb << ")";
+          reject_why = os.str();
+        }
+        bad = true;
+      }
       if (!(fixed && prune)) order_open[o++] = order_open[i];
       if (bad && !prune) return true;
     }
@@ -466,6 +481,10 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
   std::vector<int> remaining(ints.size());
   for (size_t i = 0; i < ints.size(); ++i) remaining[i] = static_cast<int>(i);
   while (true) {
+    if (out_of_time(p)) {
+      res.outcome = kTimeBudget;
+      return res;
+    }
     std::vector<int> open;
     for (const int i : remaining) {
       double c = 0.0;
@@ -495,7 +514,8 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     double cum = 0.0;
     const size_t min_batch = static_cast<size_t>(std::ceil(opt.min_batch_fraction * cand.size()));
     // Parity repair (6.3): snapshot once per batch, undo + replay only when a value conflicts.
-    const bool repair = cls <= opt.parity_repair_max_class;
+    const bool repair = cls <= opt.parity_repair_max_class || (cls == 3 && opt.parity_repair_translations &&
+                                                                opt.parity_repair_max_class >= 0);
     std::unique_ptr<VariableReducer> snapshot;
     std::vector<std::pair<int, double>> committed;
     std::vector<int> watch;
@@ -516,13 +536,22 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
             double ca = 0.0, cb = 0.0;
             same = red.expression(var(da, k), &ca).empty() && red.expression(var(db, k), &cb).empty() && ca == cb;
           }
-          if (same) return true;
+          if (same) {
+            reject_why = "cone separation (disk vertices " + std::to_string(da) + " / " + std::to_string(db) + ")";
+            return true;
+          }
         }
       now_determined.assign(watch.size(), 0);
       for (size_t w = 0; w < watch.size(); ++w) {
         double c = 0.0;
         if (!reduced(ints[watch[w]], &c).empty()) continue;
-        if (std::abs(c - std::round(c)) > opt.integer_tolerance) return true;
+        if (std::abs(c - std::round(c)) > opt.integer_tolerance) {
+          const char* kinds[4] = {"cone coordinate", "cut-node coordinate", "feature iso-value", "cut translation"};
+          std::ostringstream os;
+          os << "parity: " << kinds[ints[watch[w]].priority_class] << " " << watch[w] << " forced to " << c;
+          reject_why = os.str();
+          return true;
+        }
         now_determined[w] = 1;
       }
       return false;
@@ -561,17 +590,20 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
         const double other = v >= target ? target + 1 : target - 1;
         const double tries[4] = {target, other, 2 * target - other, 2 * other - target};
         bool ok = false;
+        std::string rejected;  // the tried values and why each was rejected (logged for far roundings)
         for (int pass = 0; pass < 2 && !ok; ++pass) {
           order_active = pass == 0 && !order_open.empty();
           if (pass == 1 && !(opt.keep_feature_order && !order_open.empty())) break;
           for (const double t : tries) {
             const core::RowResult rr = red.add_equality(f.terms, t, -1);
+            reject_why = "inconsistent row";
             if (rr.status != core::RowStatus::inconsistent && !forced_off_integer()) {
               committed.push_back({cand[k].second, t});
-              if (std::abs(t - v) > 1.0 && res.far_roundings++ < 8) {
+              if ((std::abs(t - v) > 0.5 + 1e-9 || pass == 1) && res.far_roundings++ < 24) {
                 std::ostringstream os;
                 os << "quantize: scale " << scale << ": integer " << cand[k].second << " (class " << f.priority_class
-                   << ") rounded " << std::abs(t - v) << " away (" << v << " -> " << t << ", pass " << pass << ")";
+                   << ") rounded " << std::abs(t - v) << " away (" << v << " -> " << t << ", pass " << pass
+                   << "; rejected: " << rejected << ")";
                 core::log_info(os.str());
               }
               prune_watch();
@@ -580,11 +612,18 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
               ok = true;
               break;
             }
+            rejected += (rejected.empty() ? "" : "; ") + std::to_string(static_cast<long long>(t)) + " (pass " +
+                        std::to_string(pass) + "): " + reject_why;
             restore();
           }
         }
         order_active = true;
-        (void)ok;  // left open when no neighbour fits: a later batch (or the conflict report) handles it
+        if (!ok) {
+          std::ostringstream os;
+          os << "quantize: scale " << scale << ": integer " << cand[k].second << " (class " << f.priority_class
+             << ", value " << v << ") left open; rejected: " << rejected;
+          core::log_info(os.str());
+        }  // left open when no neighbour fits: a later batch (or the conflict report) handles it
         continue;
       }
       const core::RowResult rr = red.add_equality(f.terms, target, -1);
@@ -797,6 +836,41 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
       const int k = rounding_residue[cone_ints[w][0]] >= rounding_residue[cone_ints[w][1]] ? 0 : 1;
       res.collapsed_cone_ints.push_back(cone_ints[w][k]);
     }
+  // Locked cone faces: a non-positive face with a cone corner whose corners the integers all fix
+  // (a cone rounded onto a nearby feature line, S26 / M6 4k). Its cone joins the separation retry:
+  // the coordinate with the larger rounding residue first, the other one once that was tried.
+  if (!res.validity.valid && opt.retry_locked_cone_faces) {
+    std::set<int> pushed(res.collapsed_cone_ints.begin(), res.collapsed_cone_ints.end());
+    for (const int f : non_positive()) {
+      // locked: every coordinate fixed, or one coordinate fixed to one value at all three corners
+      // (the cone on the feature line's iso-line; the free coordinate cannot open the face)
+      std::array<int, 2> fixed_axis = {0, 0};
+      std::array<std::set<double>, 2> values;
+      int cone = -1;
+      for (int c = 0; c < 3; ++c) {
+        const int h = 3 * f + c;
+        for (int k = 0; k < 2; ++k) {
+          double cst = 0.0;
+          if (red.expression(var(dv[h], k), &cst).empty()) ++fixed_axis[k], values[k].insert(cst);
+        }
+        if (cone_ints[topo.from(h)][0] >= 0) cone = topo.from(h);
+      }
+      const bool locked = (fixed_axis[0] == 3 && fixed_axis[1] == 3) || (fixed_axis[0] == 3 && values[0].size() == 1) ||
+                          (fixed_axis[1] == 3 && values[1].size() == 1);
+      if (!locked || cone < 0) continue;
+      const int k0 = rounding_residue[cone_ints[cone][0]] >= rounding_residue[cone_ints[cone][1]] ? 0 : 1;
+      int pick = -1;
+      for (const int k : {k0, 1 - k0})
+        if (!second_choice.count(cone_ints[cone][k])) {
+          pick = cone_ints[cone][k];
+          break;
+        }
+      if (pick < 0 || !pushed.insert(pick).second) continue;
+      core::log_info("quantize: face " + std::to_string(f) + " at cone " + std::to_string(cone) + " (" +
+                     std::to_string(p.map->vertex_index_quarters[cone]) + "/4) is locked by the integers");
+      res.collapsed_cone_ints.push_back(pick);
+    }
+  }
   // Why the attempt failed, for the report (issue 5): the cones near the faces left non-positive,
   // with how far the rounding moved them from the scaled continuous map.
   std::string cause;
@@ -834,6 +908,25 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     }
     if (!cause.empty()) cause = "; non-positive faces within 3 rings of cones " + cause;
     if (faces_without_cone > 0) cause += "; " + std::to_string(faces_without_cone) + " non-positive faces away from cones";
+    // The first few faces left, corner by corner: mesh vertex, cone index, feature edges at the
+    // vertex, uv, and which coordinates the integers fix (F) or leave free (.) (issue 5 diagnosis).
+    std::vector<int> vfeat(topo.num_vertices(), 0);
+    for (int e = 0; e < ne; ++e)
+      if (p.feature_axis[e] >= 0) ++vfeat[topo.from(topo.edge_h0(e))], ++vfeat[topo.to(topo.edge_h0(e))];
+    for (size_t i = 0; i < still.size() && i < 4; ++i) {
+      std::ostringstream os;
+      os << "; face " << still[i] << ":";
+      for (int c = 0; c < 3; ++c) {
+        const int h = 3 * still[i] + c, v = topo.from(h);
+        double c0 = 0.0, c1 = 0.0;
+        const bool f0 = red.expression(var(dv[h], 0), &c0).empty(), f1 = red.expression(var(dv[h], 1), &c1).empty();
+        os << " v" << v << (p.map->vertex_index_quarters[v] ? "(q" + std::to_string(p.map->vertex_index_quarters[v]) + ")" : "")
+           << (vfeat[v] ? "(feat" + std::to_string(vfeat[v]) + ")" : "") << " [" << x[var(dv[h], 0)] << (f0 ? "F" : ".")
+           << ", " << x[var(dv[h], 1)] << (f1 ? "F" : ".") << "; was " << scale * p.target_uv[h].x() << ", "
+           << scale * p.target_uv[h].y() << "]";
+      }
+      cause += os.str();
+    }
   }
   res.valid = res.validity.valid;
   if (res.valid) {
@@ -894,12 +987,15 @@ UntangleReport untangle_seamless_map(SeamlessMap& map, bool angle_guard) {
 
 QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   if (opt.max_scale_steps < 0 || !(opt.scale_growth > 1.0) || !(opt.multiple_rounding_threshold >= 0.0) || !(opt.integer_tolerance > 0.0))
     throw core::Error(core::ErrorCode::bad_config, "quantize: invalid options (negative steps or tolerances)");
   QuantizeResult out;
   QuantizeReport& rep = out.report;
   rep.initial_scale = uv_scale_for_target(map, opt, &rep.target_quads);
   Problem prob = make_problem(map);
+  if (opt.max_seconds > 0.0)
+    prob.deadline = c0 + static_cast<std::clock_t>(std::min(opt.max_seconds * CLOCKS_PER_SEC, 1e15));
   rep.num_cones = prob.num_cones;
   rep.num_cut_edges = prob.charts.num_cut_edges;
   rep.input_seam_residual = prob.charts.max_seam_residual;
@@ -965,7 +1061,12 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
     core::log_info("quantize: the untangled input still has " + std::to_string(rep.flips_after_untangle) +
                    " folds; at most " + std::to_string(max_steps) + " scale steps");
   }
+  bool timed_out = false;
   for (int step = 0; step <= max_steps; ++step) {
+    if (out_of_time(prob)) {
+      timed_out = true;
+      break;
+    }
     const double scale = rep.initial_scale * std::pow(opt.scale_growth, step);
     const auto ta = std::chrono::steady_clock::now();
     // Plain attempts first; the local repair reruns a failed one (a repaired rounding can be harder
@@ -977,24 +1078,30 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
     AttemptResult ar = attempt(prob, scale, plain);
     // Cone separation (IGM 2013, 3.2): two adjacent cones rounded onto one grid point; retry the same
     // scale with one coordinate of one of them rounded to its other neighbouring integer.
-    std::set<int> second_choice;
-    for (int retry = 0; retry < opt.cone_separation_retries && !ar.valid && !ar.collapsed_cone_ints.empty(); ++retry) {
-      const size_t before = second_choice.size();
-      second_choice.insert(ar.collapsed_cone_ints.begin(), ar.collapsed_cone_ints.end());
-      if (second_choice.size() == before) break;
-      core::log_info("quantize: scale " + std::to_string(scale) + ": " + std::to_string(ar.collapsed_cone_ints.size()) +
-                     " cone pair(s) rounded onto one grid point; retrying with " + std::to_string(second_choice.size()) +
-                     " cone coordinate(s) on their other neighbouring integer");
-      AttemptResult again = attempt(prob, scale, plain, second_choice);
-      core::log_info("quantize: scale " + std::to_string(scale) + " separation retry: " + again.outcome);
-      const bool better = again.valid || ar.igm.corner_uv.empty() ||
-                          (!again.igm.corner_uv.empty() &&
-                           again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces);
-      const std::vector<int> next = again.collapsed_cone_ints;
-      if (better) ar = std::move(again), ar_second = second_choice;
-      ar.collapsed_cone_ints = next;  // the next retry adds the pairs the last one collapsed
-    }
-    if (!ar.valid && !opt.round_cut_nodes && ar.outcome.rfind("integer conflict", 0) == 0) {
+    // Also for faces at a cone locked by the integers (retry_locked_cone_faces).
+    auto separation_retries = [&](AttemptResult& cur, const QuantizeOptions& o, std::set<int> second_choice) {
+      for (int retry = 0; retry < opt.cone_separation_retries && !cur.valid && !cur.collapsed_cone_ints.empty();
+           ++retry) {
+        if (out_of_time(prob)) break;
+        const size_t before = second_choice.size();
+        second_choice.insert(cur.collapsed_cone_ints.begin(), cur.collapsed_cone_ints.end());
+        if (second_choice.size() == before) break;
+        core::log_info("quantize: scale " + std::to_string(scale) + ": " + std::to_string(cur.collapsed_cone_ints.size()) +
+                       " cone(s) rounded onto another cone or locked in a face; retrying with " +
+                       std::to_string(second_choice.size()) + " cone coordinate(s) on their other neighbouring integer" +
+                       (o.local_repair ? " (local repair on)" : ""));
+        AttemptResult again = attempt(prob, scale, o, second_choice);
+        core::log_info("quantize: scale " + std::to_string(scale) + " separation retry: " + again.outcome);
+        const bool better = again.valid || cur.igm.corner_uv.empty() ||
+                            (!again.igm.corner_uv.empty() &&
+                             again.validity.num_non_positive_faces < cur.validity.num_non_positive_faces);
+        const std::vector<int> next = again.collapsed_cone_ints;
+        if (better) cur = std::move(again), ar_second = second_choice;
+        cur.collapsed_cone_ints = next;  // the next retry adds the pairs the last one collapsed
+      }
+    };
+    separation_retries(ar, plain, {});
+    if (!ar.valid && !opt.round_cut_nodes && ar.outcome.rfind("integer conflict", 0) == 0 && !out_of_time(prob)) {
       // Parity conflict (a cone or feature forced to a half integer by earlier roundings): retry the
       // same scale with the cut nodes on integer points before growing the scale (3.2, 4.3).
       core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome +
@@ -1006,7 +1113,7 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
       ar_opt = retry;
       ar_second.clear();
     }
-    if (!ar.valid && opt.local_repair && ar.non_positive_before_stiffening > 0) {
+    if (!ar.valid && opt.local_repair && ar.non_positive_before_stiffening > 0 && !out_of_time(prob)) {
       // Local repair (issue 5): the same rounding, then joint +-1 / +-2 moves of the integer rows
       // around the non-positive faces (local_repair.h), then the usual untangler / stiffening.
       QuantizeOptions lro = ar_opt;
@@ -1014,8 +1121,17 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
       AttemptResult again = attempt(prob, scale, lro, ar_second);
       core::log_info("quantize: scale " + std::to_string(scale) + " local repair retry: " + again.outcome + "; " +
                      again.untangle_log);
-      if (again.valid || ar.igm.corner_uv.empty() ||
-          (!again.igm.corner_uv.empty() && again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces))
+      const bool better =
+          again.valid || ar.igm.corner_uv.empty() ||
+          (!again.igm.corner_uv.empty() && again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces);
+      if (!again.valid && !again.collapsed_cone_ints.empty() && opt.retry_locked_cone_faces) {
+        // the repaired rounding left cones on other cones or locked faces: separation retries with the repair
+        const std::set<int> start = ar_second;
+        separation_retries(again, lro, start);
+      }
+      if (again.valid || better ||
+          (!again.igm.corner_uv.empty() && !ar.igm.corner_uv.empty() &&
+           again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces))
         ar = std::move(again);
     }
     QuantizeAttempt qa;
@@ -1057,8 +1173,13 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
     }
   }
   std::ostringstream os;
-  os << "quantize: no valid integer-grid map after " << max_steps + 1 << " scales (target "
-     << rep.target_quads << " quads):";
+  timed_out = timed_out || (!rep.attempts.empty() && rep.attempts.back().outcome == kTimeBudget);
+  if (timed_out)
+    os << "quantize: time budget of " << opt.max_seconds << " s CPU (quantize.max_seconds) exceeded after "
+       << rep.attempts.size() << " scale(s) without a valid integer-grid map (target " << rep.target_quads << " quads):";
+  else
+    os << "quantize: no valid integer-grid map after " << max_steps + 1 << " scales (target " << rep.target_quads
+       << " quads):";
   for (const auto& a : rep.attempts) os << " [scale " << a.scale << ": " << a.outcome << "]";
   throw core::Error(core::ErrorCode::stage_failed, os.str());
 }

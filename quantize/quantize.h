@@ -37,6 +37,9 @@ struct QuantizeOptions {
                                     // is forced off the integers (a half-integer holonomy fixed point
                                     // c = (I-R)^-1 t, 2.5 / 6.3) undo from a per-batch snapshot and try the
                                     // neighbouring integers (a copy per conflict, not per candidate); -1 off
+  bool parity_repair_translations = true;  // parity repair also while rounding the cut translations
+                                           // (class 3; S5 4k stopped on a translation forced to 12.5 by
+                                           // the translations rounded before it)
   bool parity_watch_translations = true;  // parity repair: also re-check the cut translations (class 3)
                                           // while rounding cones / cut nodes / features (S26 4k: a feature
                                           // value forced a translation to -48.5 -> a scale step)
@@ -48,6 +51,10 @@ struct QuantizeOptions {
   bool separate_adjacent_cones = true;  // while rounding cones (with the parity repair): a value that
                                        // puts two edge-adjacent cones onto one grid point is replaced
                                        // by its neighbouring integers (IGM singularity separation, 3.2)
+  bool retry_locked_cone_faces = true;  // a face left non-positive whose corners the integers all fix and
+                                        // that has a cone corner (S26 / M6 4k: a -1/4 cone 0.4-0.6 off a
+                                        // feature line rounded onto it) joins the cone separation retries:
+                                        // one coordinate of the cone on its other neighbouring integer
   bool keep_feature_order = true;  // while rounding cones / cut nodes / features (with the parity repair):
                                    // cone / feature corners near each other (feature_order_rings, one
                                    // chart, < 2.5 units apart) keep their continuous order once fixed,
@@ -71,6 +78,11 @@ struct QuantizeOptions {
                                      // 2-, 4-, 8-rings of the folds up to this ring (0: none)
   bool repair_untangle_global = false;  // ... and a global pass (was always run; it never completed a
                                         // repair in the census logs, and is the slow part of a failure)
+  double max_seconds = 600.0;       // time budget of the stage in process CPU seconds (std::clock, so
+                                    // load-independent): no new attempt, batch or scale step starts after
+                                    // it; the stage then fails with "time budget ... exceeded" (armadillo
+                                    // ran into the 400 s batch limit in quantize; S5 at 1000 quads needs
+                                    // ~150-250 s CPU, so 180 made it fail); 0: none
   double integer_tolerance = 1e-6;  // max distance to an integer accepted before snapping
   bool untangle = true;             // untangle the input map (seamless + aligned kept exact) before
                                     // rounding and the rounded map (integers fixed) after it (6.4, 7)
