@@ -11,10 +11,12 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "extract/cone_cells.h"
 #include "extract/exact_predicates.h"
 #include "extract/extraction_state.h"
 #include "extract/fold_repair.h"
 #include "extract/quad_metrics.h"
+#include "extract/relax_collapsed.h"
 #include "extract/untangle_quads.h"
 
 namespace rsp::extract {
@@ -107,10 +109,16 @@ std::string ExtractReport::summary(bool with_rejected_faces) const {
      << num_faces_rejected << ", boundary loops in/out " << boundary_loops_input << "/" << num_output_boundary_loops
      << ", holes " << num_holes << ", chi in/out " << euler_input << "/" << euler_output << ", cones " << num_cones << ", cone valence mismatches "
      << cone_valence_mismatches << "\n";
+  if (num_cone_cells_dissolved > 0)
+    os << "extract: folded cells at valence-1 cones dissolved " << num_cone_cells_dissolved << "\n";
   if (num_inverted_quads > 0)
     os << "extract: inverted quads " << num_inverted_quads << " -> " << num_inverted_quads_after_fix
        << ", min scaled Jacobian " << min_scaled_jacobian << " -> " << min_scaled_jacobian_after_fix << " ("
        << fix_vertices_moved << " vertices moved, at most " << fix_max_displacement << ")\n";
+  if (relax_seed_quads > 0)
+    os << "extract: collapsed quads relaxed: " << relax_seed_quads << " seeds, " << relax_rings << " ring(s), min scaled Jacobian "
+       << min_scaled_jacobian_before_relax << " -> " << min_scaled_jacobian_after_fix << " (" << relax_vertices_moved
+       << " vertices moved, at most " << relax_max_displacement << ")\n";
   if (with_rejected_faces)
     for (const auto& r : rejected_faces) os << "extract: rejected face " << r << "\n";
   for (const auto& e : errors) os << "extract: error: " << e << "\n";
@@ -207,6 +215,10 @@ ExtractResult extract_impl(const quantize::IntegerGridMap& igm, const ExtractOpt
   // Manifold assembly (2.10): accept a face only if it is a quad with 4 distinct vertices whose
   // directed edges are all unused and whose undirected edges stay on at most two faces.
   std::vector<std::vector<int>> accepted;
+  std::vector<std::array<int, 4>> folded;  // folded cells at valence-1 cones (cone_cells.h)
+  auto is_valence1_cone = [&](int g) {
+    return s.gv[g].type == GridVertexType::on_vertex && !s.gv[g].boundary && s.gv[g].expected_valence == 1;
+  };
   std::set<std::pair<int, int>> directed;
   std::map<std::pair<int, int>, int> undirected;
   auto reject = [&](const Walk& w, const std::string& why) {
@@ -231,7 +243,15 @@ ExtractResult extract_impl(const quantize::IntegerGridMap& igm, const ExtractOpt
     }
     std::set<int> distinct(w.vertices.begin(), w.vertices.end());
     if (static_cast<int>(distinct.size()) != 4) {
-      reject(w, "repeats a vertex");
+      const std::array<int, 4> w4 = {w.vertices[0], w.vertices[1], w.vertices[2], w.vertices[3]};
+      const int apex = folded_cone_cell_apex(w4, is_valence1_cone);
+      if (apex >= 0 && options.dissolve_folded_cone_cells) {
+        folded.push_back(w4);
+        continue;
+      }
+      reject(w, apex < 0 ? std::string("repeats a vertex")
+                         : "repeats a vertex: folded cell at the valence-1 cone (index 3/4) on mesh vertex " +
+                               std::to_string(s.gv[w4[apex]].simplex) + " (dissolve_folded_cone_cells is off)");
       continue;
     }
     bool ok = true;
@@ -250,22 +270,51 @@ ExtractResult extract_impl(const quantize::IntegerGridMap& igm, const ExtractOpt
     }
     accepted.push_back(w.vertices);
   }
+  // Folded cone cells (QEx face split at the repeated vertex, cone_cells.h). Their cones and the
+  // valence-2 vertices merged away leave the output; the other grid vertices keep their order.
+  std::vector<int> out_id(s.gv.size());
+  for (int g = 0; g < static_cast<int>(s.gv.size()); ++g) out_id[g] = g;
+  int num_out = static_cast<int>(s.gv.size());
+  std::vector<int> takes_place_of(s.gv.size(), -1);  // grid vertex -> the dissolved cone it replaces
+  if (!folded.empty()) {
+    const ConeCellRepair cr = dissolve_folded_cone_cells(accepted, folded, is_valence1_cone, [&](int g) {
+      return !s.gv[g].boundary &&
+             !(s.gv[g].type == GridVertexType::on_vertex && igm.vertex_index_quarters[s.gv[g].simplex] != 0);
+    });
+    rep.num_cone_cells_dissolved = cr.cells_dissolved;
+    for (const auto& p : cr.problems) errors.push_back("folded cone cell: " + p);
+    std::vector<char> removed(s.gv.size(), 0);
+    for (int g : cr.removed_vertices) removed[g] = 1;
+    for (const auto& [y, c] : cr.moved_to_cone) takes_place_of[y] = c;
+    if (!quiet)
+      for (int g : cr.removed_vertices)
+        core::log_warn("extract: valence-1 cone (index 3/4) at mesh vertex " + std::to_string(s.gv[g].simplex) +
+                       ": its folded grid cell is dissolved (QEx face split), the glued corner takes the cone's "
+                       "place with valence 2; one quad less than the uv area");
+    num_out = 0;
+    for (int g = 0; g < static_cast<int>(s.gv.size()); ++g) out_id[g] = removed[g] ? -1 : num_out++;
+  }
   if (rep.num_faces_rejected > 0)
     errors.push_back(std::to_string(rep.num_faces_rejected) + " faces rejected (first: " +
                      rep.rejected_faces.front() + ")");
 
   QuadMesh& qm = result.mesh;
-  qm.vertices.resize(static_cast<int>(s.gv.size()), 3);
-  qm.vertex_source.assign(s.gv.size(), -1);
+  qm.vertices.resize(num_out, 3);
+  qm.vertex_source.assign(num_out, -1);
   for (int g = 0; g < static_cast<int>(s.gv.size()); ++g) {
-    qm.vertices.row(g) = s.gv[g].position.transpose();
-    if (s.gv[g].type == GridVertexType::on_vertex) qm.vertex_source[g] = s.gv[g].simplex;
+    if (out_id[g] < 0) continue;
+    const int src = takes_place_of[g] >= 0 ? takes_place_of[g] : g;
+    qm.vertices.row(out_id[g]) = s.gv[src].position.transpose();
+    if (s.gv[src].type == GridVertexType::on_vertex) qm.vertex_source[out_id[g]] = s.gv[src].simplex;
   }
-  for (const auto& f : accepted) qm.quads.push_back({f[0], f[1], f[2], f[3]});
+  for (const auto& f : accepted) qm.quads.push_back({out_id[f[0]], out_id[f[1]], out_id[f[2]], out_id[f[3]]});
   std::set<std::pair<int, int>> feature;
   for (int g = 0; g < static_cast<int>(s.gv.size()); ++g)
-    for (const auto& le : s.gv[g].edges)
-      if (le.signal == TraceSignal::ok && le.feature) feature.insert({std::min(g, le.target), std::max(g, le.target)});
+    for (const auto& le : s.gv[g].edges) {
+      if (le.signal != TraceSignal::ok || !le.feature || out_id[g] < 0 || out_id[le.target] < 0) continue;
+      const int a = out_id[g], b = out_id[le.target];
+      feature.insert({std::min(a, b), std::max(a, b)});
+    }
   for (const auto& e : feature) qm.feature_edges.push_back({e.first, e.second});
   rep.num_quads = qm.num_quads();
 
@@ -296,22 +345,31 @@ ExtractResult extract_impl(const quantize::IntegerGridMap& igm, const ExtractOpt
   if (check.num_boundary_loops != rep.boundary_loops_input)
     errors.push_back("boundary loops: input " + std::to_string(rep.boundary_loops_input) + ", output " +
                      std::to_string(check.num_boundary_loops) + (rep.num_holes > 0 ? " (holes)" : ""));
-  if (options.require_uv_area_match && std::abs(rep.num_quads - rep.uv_area) > 1e-6 * (1.0 + std::abs(rep.uv_area)))
-    errors.push_back(std::to_string(rep.num_quads) + " quads but the uv area is " + std::to_string(rep.uv_area));
+  // #quads = uv area, less the cells removed at valence-1 cones (each dissolve and merge removes one).
+  const int removed_cells = rep.num_cone_cells_dissolved;
+  if (options.require_uv_area_match &&
+      std::abs(rep.num_quads + removed_cells - rep.uv_area) > 1e-6 * (1.0 + std::abs(rep.uv_area)))
+    errors.push_back(std::to_string(rep.num_quads) + " quads but the uv area is " + std::to_string(rep.uv_area) +
+                     (removed_cells > 0 ? " (" + std::to_string(removed_cells) + " cells removed at valence-1 cones)"
+                                        : std::string()));
   for (int g = 0; g < static_cast<int>(s.gv.size()); ++g) {
     const auto& gv = s.gv[g];
     if (gv.type != GridVertexType::on_vertex || igm.vertex_index_quarters[gv.simplex] == 0) continue;
-    if (check.valence[g] != gv.expected_valence) {
+    if (out_id[g] < 0) continue;  // a dissolved valence-1 cone
+    if (check.valence[out_id[g]] != gv.expected_valence) {
       ++rep.cone_valence_mismatches;
       errors.push_back("cone at mesh vertex " + std::to_string(gv.simplex) + " has quad valence " +
-                       std::to_string(check.valence[g]) + ", expected " + std::to_string(gv.expected_valence));
+                       std::to_string(check.valence[out_id[g]]) + ", expected " + std::to_string(gv.expected_valence));
     }
   }
   if (!errors.empty()) fail(errors, accepted);
   if (owners) {
     owners->clear();
-    for (const auto& g : s.gv)
-      owners->push_back({g.type == GridVertexType::on_face ? 0 : g.type == GridVertexType::on_edge ? 1 : 2, g.simplex});
+    for (int g = 0; g < static_cast<int>(s.gv.size()); ++g) {
+      if (out_id[g] < 0) continue;
+      const auto& o = s.gv[takes_place_of[g] >= 0 ? takes_place_of[g] : g];
+      owners->push_back({o.type == GridVertexType::on_face ? 0 : o.type == GridVertexType::on_edge ? 1 : 2, o.simplex});
+    }
   }
   if (!quiet) {
     std::string text = rep.summary();
@@ -401,12 +459,40 @@ ExtractResult extract_quad_mesh(const quantize::IntegerGridMap& igm, const Extra
     rep.min_scaled_jacobian_after_fix = u.min_scaled_jacobian_after;
     rep.fix_vertices_moved = u.vertices_moved;
     rep.fix_max_displacement = u.max_displacement;
+    rep.min_scaled_jacobian_before_relax = u.min_scaled_jacobian_after;
     if (u.inverted_before > 0)
       core::log_info("extract: inverted quads (scaled Jacobian < 0) " + std::to_string(u.inverted_before) + " -> " +
                      std::to_string(u.inverted_after) + ", min scaled Jacobian " +
                      std::to_string(u.min_scaled_jacobian_before) + " -> " + std::to_string(u.min_scaled_jacobian_after) +
                      " (" + std::to_string(u.vertices_moved) + " vertices moved on the surface, at most " +
                      std::to_string(u.max_displacement) + ")");
+    if (options.relax_collapsed_quads) {
+      RelaxOptions ro;
+      ro.threshold = options.relax_collapsed_threshold;
+      // Cones off the feature curves may move (relax_collapsed.h); boundary / feature cones stay.
+      const core::HalfedgeMesh topo(igm.mesh.triangles, igm.mesh.num_vertices());
+      std::vector<char> on_feature(igm.mesh.num_vertices(), 0);
+      for (int e = 0; e < topo.num_edges(); ++e)
+        if (topo.is_boundary_edge(e) || (!igm.edge_feature.empty() && igm.edge_feature[e] != 0))
+          on_feature[topo.from(topo.edge_h0(e))] = on_feature[topo.to(topo.edge_h0(e))] = 1;
+      std::vector<int> fixed_relax;
+      for (int v : fixed)
+        if (on_feature[v]) fixed_relax.push_back(v);
+      const RelaxReport x = relax_collapsed_quads(r.mesh, igm.mesh, igm.edge_feature, fixed_relax, ro);
+      rep.relax_seed_quads = x.seed_quads;
+      rep.relax_rings = x.rings;
+      rep.relax_vertices_moved = x.vertices_moved;
+      rep.relax_max_displacement = x.max_displacement;
+      rep.num_inverted_quads_after_fix = x.inverted_after;
+      rep.min_scaled_jacobian_after_fix = x.min_scaled_jacobian_after;
+      if (x.seed_quads > 0)
+        core::log_info("extract: collapsed quads (scaled Jacobian < " + std::to_string(ro.threshold) + ") " +
+                       std::to_string(x.seed_quads) + ": relaxed " + std::to_string(x.rings) + " ring(s), min scaled Jacobian " +
+                       std::to_string(x.min_scaled_jacobian_before) + " -> " + std::to_string(x.min_scaled_jacobian_after) +
+                       ", inverted " + std::to_string(x.inverted_before) + " -> " + std::to_string(x.inverted_after) + " (" +
+                       std::to_string(x.vertices_moved) + " vertices moved, at most " +
+                       std::to_string(x.max_displacement) + ")");
+    }
   } else {
     for (const auto& q : r.mesh.quads) {
       const double sj = quad_scaled_jacobian(r.mesh.vertices.row(q[0]).transpose(), r.mesh.vertices.row(q[1]).transpose(),

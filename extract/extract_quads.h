@@ -42,10 +42,20 @@ struct ExtractOptions {
                                        // re-triangulate the fold regions in uv (extract/fold_repair.h)
                                        // so that grid points duplicated by a fold are merged, and retry
   int fold_repair_rings = 4;           // growth rings tried per fold region
+  bool dissolve_folded_cone_cells = true;  // a cone of index +3/4 (valence 1) has one grid cell folded
+                                       // onto itself ([x y c y]); no pure quad mesh can hold it: remove
+                                       // that cell, its glued corner y (now valence 2) takes the cone's
+                                       // place (QEx face split, extract/cone_cells.h); #quads = uv area
+                                       // - removed cells. false: such a cell fails the stage
   bool fix_inverted_quads = true;      // move the vertices of inverted quads (scaled Jacobian < 0) on the
                                        // surface / their feature curve until they are convex
                                        // (extract/untangle_quads.h); cones and feature corners stay
   double fix_inverted_target = 0.2;    // scaled Jacobian the moved vertices' quads are pushed towards
+  bool relax_collapsed_quads = true;   // with fix_inverted_quads: quads still below
+                                       // relax_collapsed_threshold afterwards (collapsed cells at cones)
+                                       // are opened by relaxing all movable vertices within a few rings
+                                       // together on the surface (extract/relax_collapsed.h)
+  double relax_collapsed_threshold = 0.05;  // scaled Jacobian below which a quad seeds the relaxation
   std::string failure_output_prefix;   // if set and the stage fails: writes <prefix>_partial.obj
                                        // (the accepted quads over all grid vertices; rejected faces
                                        // and holes are listed in the report) and <prefix>_report.txt
@@ -69,6 +79,7 @@ struct ExtractReport {
   int num_faces_rejected = 0;
   std::vector<std::string> rejected_faces;  // one line per rejected face (grid vertex ids, reason)
   int num_quads = 0;
+  int num_cone_cells_dissolved = 0;      // folded cells at valence-1 cones removed (cone_cells.h)
   int num_output_boundary_loops = 0;
   int num_holes = 0;                     // output boundary loops not on the input boundary (8.1)
   int euler_input = 0, euler_output = 0;
@@ -81,6 +92,12 @@ struct ExtractReport {
   double min_scaled_jacobian = 1.0, min_scaled_jacobian_after_fix = 1.0;
   int fix_vertices_moved = 0;
   double fix_max_displacement = 0.0;
+  // relax_collapsed_quads (after the one-vertex repair; the *_after_fix fields include it):
+  int relax_seed_quads = 0;              // quads below relax_collapsed_threshold (0: not run)
+  int relax_rings = 0;                   // region size kept (0: no improvement found)
+  int relax_vertices_moved = 0;
+  double relax_max_displacement = 0.0;
+  double min_scaled_jacobian_before_relax = 1.0;
   std::vector<std::string> errors;       // why the stage failed (empty on success)
   std::string summary(bool with_rejected_faces = true) const;  // multi-line report, ends with a newline
 };

@@ -13,7 +13,8 @@ struct QuadMesh {
   core::MatX3d vertices;                        // #V by 3 positions (user units of the input)
   std::vector<std::array<int, 4>> quads;        // #Q, ccw about the outward normal
   std::vector<std::array<int, 2>> feature_edges;  // quad edges lying on input feature/boundary curves
-  std::vector<int> vertex_source;               // #V: input vertex a quad vertex sits on, or -1
+  std::vector<int> vertex_source;               // #V: input vertex a quad vertex sits on, or -1 (a cone
+                                                // vertex moved by relax_collapsed.h still names its cone)
 
   int num_vertices() const { return static_cast<int>(vertices.rows()); }
   int num_quads() const { return static_cast<int>(quads.size()); }

@@ -39,7 +39,7 @@ SurfaceConstraint::~SurfaceConstraint() = default;
 
 SurfaceConstraint::SurfaceConstraint(const QuadMesh& qm, const core::Mesh& surface,
                                      const std::vector<char>& surface_edge_feature,
-                                     const std::vector<int>& fixed_surface_vertices)
+                                     const std::vector<int>& fixed_surface_vertices, bool fix_irregular_interior)
     : trees_(std::make_unique<Trees>()) {
   const core::HalfedgeMesh topo(surface.triangles, surface.num_vertices());
   const int ne = topo.num_edges(), nsv = topo.num_vertices(), nqv = qm.num_vertices();
@@ -136,7 +136,7 @@ SurfaceConstraint::SurfaceConstraint(const QuadMesh& qm, const core::Mesh& surfa
     const int src = qm.vertex_source.empty() ? -1 : qm.vertex_source[v];
     const int cd = static_cast<int>(curve_nbr_[v].size());
     bool is_fixed = (src >= 0 && src < nsv && corner[src]) || cd == 1 || cd >= 3;
-    if (cd == 0) is_fixed = is_fixed || check.on_boundary[v] || check.valence[v] != 4;
+    if (cd == 0) is_fixed = is_fixed || check.on_boundary[v] || (fix_irregular_interior && check.valence[v] != 4);
     if (cd == 2) is_fixed = is_fixed || check.valence[v] != (check.on_boundary[v] ? 3 : 4);  // corners of the curve net
     if (!is_fixed && cd == 2) {
       const Point p = to_point(qm.vertices.row(v).transpose());

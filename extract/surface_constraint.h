@@ -26,8 +26,10 @@ class SurfaceConstraint {
 
   // surface_edge_feature: #E of core::HalfedgeMesh(surface) (empty: boundary edges only);
   // fixed_surface_vertices: surface vertex ids. Throws Error(bad_input_data) on sizes that do not fit.
+  // fix_irregular_interior = false: interior irregular vertices off the feature curves (valence-3
+  // / 5 cones) are free too (relax_collapsed.h moves them; cones are not on the caller's list then).
   SurfaceConstraint(const QuadMesh& qm, const core::Mesh& surface, const std::vector<char>& surface_edge_feature,
-                    const std::vector<int>& fixed_surface_vertices);
+                    const std::vector<int>& fixed_surface_vertices, bool fix_irregular_interior = true);
   ~SurfaceConstraint();
   SurfaceConstraint(const SurfaceConstraint&) = delete;
   SurfaceConstraint& operator=(const SurfaceConstraint&) = delete;

@@ -45,6 +45,17 @@ const OptionTable<ExtractStageOptions>& extract_options_table() {
           .number("fix_inverted_target", &ExtractOptions::fix_inverted_target,
                   "fix_inverted_quads: scaled Jacobian the moved vertices' quads are pushed towards.",
                   Range::between(0.0, 1.0))
+          .boolean("relax_collapsed_quads", &ExtractOptions::relax_collapsed_quads,
+                   "With fix_inverted_quads: quads still below relax_collapsed_threshold afterwards (cells the map "
+                   "collapsed at cones) are opened by relaxing all movable vertices within a few rings together on "
+                   "the surface (feature vertices on their curves); kept only if it improves the worst quads.")
+          .number("relax_collapsed_threshold", &ExtractOptions::relax_collapsed_threshold,
+                  "relax_collapsed_quads: scaled Jacobian below which a quad seeds the relaxation.",
+                  Range::between(0.0, 1.0))
+          .boolean("dissolve_folded_cone_cells", &ExtractOptions::dissolve_folded_cone_cells,
+                   "A +3/4 cone (valence 1) has one grid cell folded onto itself, which no pure quad mesh can hold: "
+                   "remove that cell and let its glued corner take the cone's place (QEx-style face split); the quad "
+                   "count is then the uv area minus the removed cells. false: such a cell fails the stage.")
           .path("failure_output_prefix", &ExtractOptions::failure_output_prefix,
                 "If set and the stage fails: write <prefix>_partial.obj and <prefix>_report.txt; \"\" for none.")
           .boolean("write_partial", &O::write_partial,
@@ -108,7 +119,8 @@ void register_extract_stage(StageRegistry& registry) {
   registry.add_codec(extract_artifact_codec());
   StageDef s;
   s.name = "extract";
-  s.version = 5;  // 5: inverted quads repaired; 4: fold repair, degenerate uv triangles, unbounded face walks
+  s.version = 6;  // 6: collapsed quads relaxed, folded cone cells dissolved; 5: inverted quads repaired;
+                  // 4: fold repair, degenerate uv triangles, unbounded face walks
   s.options = &extract_options_table();
   s.inputs = {"features", "quantize"};
   s.output = kExtractArtifactType;
@@ -172,6 +184,11 @@ void register_extract_stage(StageRegistry& registry) {
                    {"traces_through_folds", e.num_traces_through_folds},
                    {"faces_rejected", e.num_faces_rejected},
                    {"holes", e.num_holes},
+                   {"cone_cells_dissolved", e.num_cone_cells_dissolved},
+                   {"relax_seed_quads", e.relax_seed_quads},
+                   {"relax_vertices_moved", e.relax_vertices_moved},
+                   {"relax_max_displacement", e.relax_max_displacement},
+                   {"min_scaled_jacobian_before_relax", e.min_scaled_jacobian_before_relax},
                    {"smooth_iterations", options.iterations},
                    {"cone_valence_mismatches", e.cone_valence_mismatches},
                    {"fold_repair_sectors", e.fold_repair_sectors},
