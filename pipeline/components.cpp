@@ -57,6 +57,7 @@ std::vector<ComponentPiece> split_components(const MeshArtifact& whole, const Ta
   const DerivedGoals goals = derive_goals(target, total_user);
   for (auto& p : pieces) {
     p.area_share = p.area_user / total_user;
+    p.artifact.area_share = p.area_share;
     p.expected_quads = p.area_user / (goals.edge_length * goals.edge_length);
     p.too_small = p.expected_quads < 1.0;
     p.target = target;

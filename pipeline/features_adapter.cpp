@@ -1,5 +1,7 @@
 #include "pipeline/features_adapter.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -88,6 +90,26 @@ const OptionTable<FeaturesStageOptions>& features_options_table() {
           .number("refine_flip_below_angle_deg", &FeaturesOptions::refine_flip_below_angle_deg,
                   "Refinement flips only in quads with an angle below this (degrees; 180: all).",
                   Range::between(0.0, 180.0))
+          .enumeration<stages::FeaturesRemesh>(
+              "remesh", &FeaturesOptions::remesh,
+              {{"off", stages::FeaturesRemesh::off}, {"auto", stages::FeaturesRemesh::automatic},
+               {"on", stages::FeaturesRemesh::on}},
+              "Feature-preserving isotropic remeshing (CGAL) before the refinement: kept sharp edges, boundary "
+              "and feature corners are preserved, vertices are projected onto the input. auto: only when more "
+              "than remesh_trigger_fraction of the faces have a corner below remesh_trigger_angle_deg (raw CAD "
+              "tessellations); not with user feature edges (auto skips, on is an error).")
+          .integer<int>("remesh_faces", &FeaturesOptions::remesh_faces,
+                        "Target triangle count of the remeshing of the whole input (a connected component gets its "
+                        "area share, at least 500).",
+                        Range::between(1, 10000000))
+          .integer<int>("remesh_iterations", &FeaturesOptions::remesh_iterations,
+                        "Iterations of the isotropic remeshing.", Range::between(1, 100))
+          .number("remesh_trigger_angle_deg", &FeaturesOptions::remesh_trigger_angle_deg,
+                  "remesh = auto: a face is a sliver if its smallest corner is below this (degrees).",
+                  Range::between(0.0, 60.0))
+          .number("remesh_trigger_fraction", &FeaturesOptions::remesh_trigger_fraction,
+                  "remesh = auto: remesh when more than this fraction of the faces are slivers.",
+                  Range::between(0.0, 1.0))
           .boolean("write_debug_obj", &O::write_debug_obj,
                    "Also store features.obj (mesh, curves as l lines, corners as p records, user units) in "
                    "the cache entry; its path is printed.");
@@ -99,6 +121,9 @@ namespace {
 std::string describe_features(const Json& s) {
   if (!s.contains("curves")) return "";
   std::ostringstream os;
+  if (s.value("remeshed", false))
+    os << "remeshed " << s.value("input_faces", 0) << " -> " << s.value("remesh_faces", 0) << " faces ("
+       << std::lround(100.0 * s.value("sliver_fraction", 0.0)) << "% slivers), ";
   os << s.value("sharp_edges", 0) << " sharp edges (" << s.value("sharp_edges_kept", 0) << " kept), "
      << s.value("curves", 0) << " curve(s), " << s.value("corners", 0) << " corner(s), "
      << s.value("dropped_curves", 0) << " dropped curve(s), " << s.value("splits", 0) << " split(s); "
@@ -112,8 +137,8 @@ void register_features_stage(StageRegistry& registry) {
   registry.add_codec(feature_mesh_artifact_codec());
   StageDef s;
   s.name = "features";
-  s.version = 5;  // 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming;
-                  // 5: junction cusp trimming, refinement flip / apex options
+  s.version = 6;  // 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming;
+                  // 5: junction cusp trimming, refinement flip / apex options; 6: remeshing of sliver inputs
   s.options = &features_options_table();
   s.inputs = {"load"};
   s.output = kFeatureMeshArtifactType;
@@ -134,7 +159,10 @@ void register_features_stage(StageRegistry& registry) {
     const auto& in = artifact_value<MeshArtifact>(ctx.inputs.at(0), "load");
     stages::FeaturesReport r;
     FeatureMeshArtifact out;
-    out.features = stages::detect_features(in.mesh, options, &r);
+    stages::FeaturesOptions o = options;
+    // remesh_faces is for the whole input: a component gets its area share (at least 500 triangles).
+    o.remesh_faces = std::max(500, int(std::lround(options.remesh_faces * in.area_share)));
+    out.features = stages::detect_features(in.mesh, o, &r);
     out.transform = in.transform;
     ctx.summary = {{"sharp_edges", r.num_sharp_edges},
                    {"sharp_edges_kept", r.num_sharp_edges_kept},
@@ -160,7 +188,12 @@ void register_features_stage(StageRegistry& registry) {
                    {"input_vertices", r.num_input_vertices},
                    {"input_faces", r.num_input_faces},
                    {"vertices", r.num_output_vertices},
-                   {"faces", r.num_output_faces}};
+                   {"faces", r.num_output_faces},
+                   {"remeshed", r.remeshed},
+                   {"sliver_fraction", r.sliver_fraction},
+                   {"remesh_faces", r.num_remesh_faces},
+                   {"remesh_max_distance", r.remesh_max_distance},
+                   {"remesh_seconds", r.remesh_seconds}};
     if (options.write_debug_obj) {
       if (ctx.config.cache.enabled) {
         out.write_debug_obj = true;

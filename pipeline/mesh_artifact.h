@@ -13,6 +13,9 @@ namespace rsp::pipeline {
 struct MeshArtifact {
   core::Mesh mesh;                     // normalized coordinates (total area 1 unless disabled)
   core::NormalizeTransform transform;  // user units -> mesh coordinates
+  // A connected component's share of the whole input's area (pipeline/components.h); 1 for a whole mesh.
+  // Not stored in mesh.bin: component artifacts are seeds rebuilt from the whole mesh on every run.
+  double area_share = 1.0;
 };
 
 constexpr const char* kMeshArtifactType = "Mesh";

@@ -5,3 +5,5 @@ if(NOT RSP_STAGES_SOURCES)
 endif()
 add_library(rsp_stages ${RSP_STAGES_SOURCES})
 target_link_libraries(rsp_stages PUBLIC rsp_core)
+# CGAL: features' isotropic remeshing (PMP, GPL; the product is GPL-3.0-or-later).
+target_link_libraries(rsp_stages PRIVATE CGAL::CGAL)

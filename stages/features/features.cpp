@@ -1,4 +1,5 @@
 #include "stages/features/features.h"
+#include "stages/features/feature_remesh.h"
 
 #include <algorithm>
 #include <chrono>
@@ -111,6 +112,80 @@ void filter_sharp_networks(const core::Mesh& mesh, const core::HalfedgeMesh& top
 
 }  // namespace
 
+namespace {
+
+// features.remesh: a first pass (cap flips, dihedral test, noise filter; no cusp trimming, curve dropping
+// or refinement) gives the constraints, the remesher resamples the surface around them, and the second
+// pass runs cusp trimming, curve dropping and the refinement on the remeshed mesh with exactly those
+// constraints (feature_remesh.h). Detection counts in the report are the first pass's (input mesh).
+FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOptions& options, double slivers,
+                                     FeaturesReport* report) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FeaturesOptions first = options;
+  first.remesh = FeaturesRemesh::off;
+  first.refine = false;
+  first.cusp_angle_deg = 0.0;
+  first.min_curve_length = 0.0;
+  first.log_summary = false;
+  FeaturesReport first_rep;
+  const FeatureMesh detected = detect_features(input, first, &first_rep);
+  std::vector<std::array<int, 2>> constrained;
+  {
+    const core::HalfedgeMesh topo(detected.mesh.triangles, detected.mesh.num_vertices());
+    for (int e = 0; e < topo.num_edges(); ++e)
+      if (detected.edge_constrained[e] && !topo.is_boundary_edge(e)) {
+        const int h = topo.edge_h0(e);
+        constrained.push_back({std::min(topo.from(h), topo.to(h)), std::max(topo.from(h), topo.to(h))});
+      }
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  RemeshResult remeshed = remesh_keeping_constraints(detected.mesh, constrained, detected.feature_corners,
+                                                     options.remesh_faces, options.remesh_iterations);
+  const double remesh_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  FeaturesOptions second = options;
+  second.remesh = FeaturesRemesh::off;
+  second.use_given_sharp_edges = true;
+  second.given_sharp_edges = std::move(remeshed.constrained_edges);
+  second.flip_obtuse_angle_deg = 180.0;
+  second.log_summary = false;
+  FeaturesReport rep;
+  FeatureMesh fm = detect_features(remeshed.mesh, second, &rep);
+  fm.num_input_vertices = 0;  // no vertex keeps its input id and position
+  rep.num_cap_flips = first_rep.num_cap_flips;
+  rep.num_sharp_edges = first_rep.num_sharp_edges;
+  rep.num_sharp_networks = first_rep.num_sharp_networks;
+  rep.num_networks_kept = first_rep.num_networks_kept;
+  rep.num_networks_dropped_short = first_rep.num_networks_dropped_short;
+  rep.num_networks_dropped_noisy = first_rep.num_networks_dropped_noisy;
+  rep.num_sharp_edges_kept = first_rep.num_sharp_edges_kept;
+  rep.num_sharp_edges_dropped = first_rep.num_sharp_edges_dropped;
+  rep.num_boundary_edges = first_rep.num_boundary_edges;
+  rep.num_input_vertices = input.num_vertices();
+  rep.num_input_faces = input.num_faces();
+  rep.remeshed = true;
+  rep.sliver_fraction = slivers;
+  rep.num_remesh_faces = remeshed.mesh.num_faces();
+  rep.remesh_max_distance = remeshed.max_distance;
+  rep.remesh_seconds = remesh_seconds;
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::ostringstream os;
+  os << "features: remeshed (" << 100.0 * slivers << "% of the faces have a corner below "
+     << options.remesh_trigger_angle_deg << " deg): " << input.num_faces() << " -> " << rep.num_remesh_faces
+     << " faces, max distance " << rep.remesh_max_distance << " of the diagonal, " << remesh_seconds << " s; "
+     << first_rep.num_sharp_edges << " sharp edges in " << first_rep.num_sharp_networks << " networks: kept "
+     << first_rep.num_networks_kept << " (" << first_rep.num_sharp_edges_kept << " edges), dropped "
+     << first_rep.num_networks_dropped_short << " short + " << first_rep.num_networks_dropped_noisy << " noisy; "
+     << rep.num_cusp_edges_dropped << " cusp edges unflagged, " << rep.num_curves << " curves (" << rep.num_dropped_curves
+     << " dropped), " << rep.num_feature_corners << " corners, " << rep.num_barycentre_splits << " barycentre + "
+     << rep.num_midpoint_splits << " midpoint + " << rep.num_wedge_splits << " wedge splits, " << rep.num_output_faces
+     << " faces (" << rep.seconds << " s)";
+  if (options.log_summary) core::log_info(os.str());
+  if (report) *report = rep;
+  return fm;
+}
+
+}  // namespace
+
 FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& options,
                             FeaturesReport* report) {
   using core::Error;
@@ -138,9 +213,26 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     throw Error(ErrorCode::bad_config, "features.refine_barycentre_min_apex_deg must be in [0, 180]");
   if (!(options.refine_flip_max_dihedral_deg >= 0.0))
     throw Error(ErrorCode::bad_config, "features.refine_flip_max_dihedral_deg must be >= 0");
+  if (!(options.remesh_faces >= 1)) throw Error(ErrorCode::bad_config, "features.remesh_faces must be >= 1");
+  if (!(options.remesh_iterations >= 1)) throw Error(ErrorCode::bad_config, "features.remesh_iterations must be >= 1");
+  if (!(options.remesh_trigger_angle_deg >= 0.0 && options.remesh_trigger_angle_deg <= 60.0))
+    throw Error(ErrorCode::bad_config, "features.remesh_trigger_angle_deg must be in [0, 60]");
+  if (!(options.remesh_trigger_fraction >= 0.0 && options.remesh_trigger_fraction <= 1.0))
+    throw Error(ErrorCode::bad_config, "features.remesh_trigger_fraction must be in [0, 1]");
+  double slivers = 0.0;
+  if (options.remesh != FeaturesRemesh::off && !options.use_given_sharp_edges) {
+    const bool has_user = !options.user_feature_edges.empty() || !options.feature_edges_file.empty();
+    if (options.remesh == FeaturesRemesh::on && has_user)
+      throw Error(ErrorCode::bad_config, "features.remesh = on cannot be combined with user feature edges (their "
+                                         "vertex ids refer to the input mesh); set features.remesh to off or auto");
+    slivers = sliver_fraction(input, options.remesh_trigger_angle_deg);
+    if (options.remesh == FeaturesRemesh::on || (!has_user && slivers > options.remesh_trigger_fraction))
+      return detect_features_remeshed(input, options, slivers, report);
+  }
   FeaturesReport rep;
   rep.num_input_vertices = input.num_vertices();
   rep.num_input_faces = input.num_faces();
+  rep.sliver_fraction = slivers;
 
   // User edges (vertex pairs of the input) are read first: they are protected from the cap flips.
   std::vector<std::array<int, 2>> user = options.user_feature_edges;
@@ -172,6 +264,9 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
   fm.mesh = mesh;
   fm.edge_constrained.assign(ne, 0);
   std::vector<char> sharp(ne, 0);
+  std::vector<Pair> given;  // FeaturesOptions::given_sharp_edges, sorted
+  for (const auto& ab : options.given_sharp_edges) given.push_back(undirected(ab[0], ab[1]));
+  std::sort(given.begin(), given.end());
   std::vector<double> dihedral(ne, 0.0);
   const double sharp_limit = options.sharp_angle_deg * M_PI / 180.0;
   for (int e = 0; e < ne; ++e) {
@@ -183,12 +278,16 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     }
     const core::Vec3 n0 = face_normal(mesh, h0 / 3), n1 = face_normal(mesh, h1 / 3);
     dihedral[e] = std::atan2(n0.cross(n1).norm(), n0.dot(n1));
-    if (dihedral[e] > sharp_limit) {
+    if (options.use_given_sharp_edges ? std::binary_search(given.begin(), given.end(), edge_pairs[e])
+                                      : dihedral[e] > sharp_limit) {
       sharp[e] = 1;
       ++rep.num_sharp_edges;
     }
   }
-  filter_sharp_networks(mesh, topo, dihedral, options, sharp, rep);
+  if (options.use_given_sharp_edges)
+    rep.num_sharp_edges_kept = rep.num_sharp_edges;
+  else
+    filter_sharp_networks(mesh, topo, dihedral, options, sharp, rep);
   for (int e = 0; e < ne; ++e) fm.edge_constrained[e] |= sharp[e];
   if (!user.empty()) {
     std::vector<std::pair<Pair, int>> sorted(ne);
@@ -291,7 +390,7 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
      << rep.num_dropped_curves << " dropped), " << rep.num_feature_corners << " corners, "
      << rep.num_barycentre_splits << " barycentre + " << rep.num_midpoint_splits
      << " midpoint + " << rep.num_wedge_splits << " wedge splits, " << rep.num_sliver_flips << " sliver flips, " << rep.num_output_faces << " faces (" << rep.seconds << " s)";
-  core::log_info(os.str());
+  if (options.log_summary) core::log_info(os.str());
   if (report) *report = rep;
   return fm;
 }

@@ -10,6 +10,9 @@
 
 namespace rsp::stages {
 
+// features.remesh (see FeaturesOptions::remesh).
+enum class FeaturesRemesh { off, automatic, on };
+
 struct FeaturesOptions {
   double sharp_angle_deg = 40.0;        // interior edge is sharp if its dihedral angle (between face
                                         // normals, 0 = flat) exceeds this; >= 180 disables detection
@@ -76,6 +79,22 @@ struct FeaturesOptions {
   bool refine_flip_slivers = false;
   double refine_flip_max_dihedral_deg = 1.0;
   double refine_flip_below_angle_deg = 180.0;
+  // Feature-preserving isotropic remeshing before the refinement (feature_remesh.h, issue 8). auto: only
+  // when more than remesh_trigger_fraction of the faces have a corner below remesh_trigger_angle_deg
+  // (raw CAD tessellations: abc3 7.6%, abc5 99%, abc6 62%, abc8 8.9%, abc9 60%; every MAMBO model, spot,
+  // fandisk 0%; camelhead 1.4%, cow 0.2%). The kept sharp edges (after the noise filter), the boundary and
+  // the feature corners are preserved; cusp trimming, curve dropping and the refinement run on the
+  // remeshed mesh. Not with user feature edges (their vertex ids refer to the input): auto skips, on fails.
+  FeaturesRemesh remesh = FeaturesRemesh::automatic;
+  int remesh_faces = 20000;                // target triangle count (the adapter scales it by a component's area share)
+  int remesh_iterations = 3;               // CGAL isotropic_remeshing iterations
+  double remesh_trigger_angle_deg = 5.0;
+  double remesh_trigger_fraction = 0.03;
+  // Internal (not a config key): the sharp edges are these vertex pairs instead of the dihedral test
+  // and the noise filter (the second pass after remeshing); cap flips are skipped then.
+  bool use_given_sharp_edges = false;
+  std::vector<std::array<int, 2>> given_sharp_edges;
+  bool log_summary = true;  // internal: the passes of a remeshed detection log one summary together
 };
 
 struct FeaturesReport {
@@ -100,6 +119,11 @@ struct FeaturesReport {
   int num_curves = 0;             // output mesh
   int num_feature_corners = 0;    // output mesh
   int num_input_vertices = 0, num_input_faces = 0;
+  bool remeshed = false;           // features.remesh ran (feature_remesh.h)
+  double sliver_fraction = 0.0;   // input faces with a corner below remesh_trigger_angle_deg (after cap flips)
+  int num_remesh_faces = 0;       // faces after remeshing, before the refinement
+  double remesh_max_distance = 0; // symmetric max distance input <-> remeshed, fraction of the bbox diagonal
+  double remesh_seconds = 0.0;
   int num_output_vertices = 0, num_output_faces = 0;
   double seconds = 0.0;
 };
