@@ -21,6 +21,7 @@
 #include "pipeline/config.h"
 #include "pipeline/cut_artifact.h"
 #include "pipeline/extract_adapter.h"
+#include "pipeline/features_adapter.h"
 #include "pipeline/extract_artifact.h"
 #include "pipeline/integrate_adapter.h"
 #include "pipeline/integrate_artifact.h"
@@ -337,13 +338,14 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   for (auto it = c.stage_options("rsp").begin(); it != c.stage_options("rsp").end(); ++it) rsp_keys.push_back(it.key());
   EXPECT_EQ(rsp_keys, (std::vector<std::string>{"alignment", "boundary_mode", "chebyshev", "curvature", "distortion",
                                                  "distortion_weight", "full_dual_step", "gradient_tolerance",
-                                                 "inertia_correction", "inertia_fallback", "max_iterations",
+                                                 "inertia_correction", "inertia_fallback", "inertia_restart", "max_iterations",
                                                  "merit_fallback", "method", "pin_odd_cones", "prescribed_quantity",
                                                  "prescribed_value", "proximal", "regularizer", "residual_tolerance",
                                                  "second_order_correction", "stall_iterations", "stall_step",
                                                  "stall_stop_iterations", "step_expansion", "verbose"}));
   EXPECT_EQ(ro.inertia_correction, rd.inertia_correction);
   EXPECT_EQ(ro.inertia_fallback, rd.inertia_fallback);
+  EXPECT_EQ(ro.inertia_restart, rd.inertia_restart);
   EXPECT_EQ(ro.second_order_correction, rd.second_order_correction);
   EXPECT_EQ(ro.full_dual_step, rd.full_dual_step);
   EXPECT_EQ(ro.stall_stop_iterations, rd.stall_stop_iterations);
@@ -375,6 +377,10 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   const auto qo = pipeline::quantize_options_for(c.stage_options("quantize"), c, 0.25);
   EXPECT_EQ(qo.target_faces, 3000.0);
   EXPECT_EQ(qo.target_edge_length, 0.0);
+  const rsp::quantize::QuantizeOptions qd;
+  EXPECT_EQ(qo.parity_repair_translations, qd.parity_repair_translations);
+  EXPECT_EQ(qo.retry_locked_cone_faces, qd.retry_locked_cone_faces);
+  EXPECT_EQ(qo.max_seconds, qd.max_seconds);
   Config e = pipeline::resolve_config(Json{{"version", 1}, {"target", {{"edge_length", 2.0}}}}, dir.path(), "t", registry);
   const auto qe = pipeline::quantize_options_for(e.stage_options("quantize"), e, 0.25);
   EXPECT_EQ(qe.target_faces, 0.0);
@@ -384,6 +390,18 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   EXPECT_EQ(xo.snap_tolerance, rsp::extract::ExtractOptions{}.snap_tolerance);
   EXPECT_EQ(xo.sample_spacing, rsp::extract::MetricsOptions{}.sample_spacing);
   EXPECT_EQ(xo.max_distance_samples, rsp::extract::MetricsOptions{}.max_distance_samples);
+  EXPECT_EQ(xo.relax_collapsed_quads, rsp::extract::ExtractOptions{}.relax_collapsed_quads);
+  EXPECT_EQ(xo.relax_collapsed_threshold, rsp::extract::ExtractOptions{}.relax_collapsed_threshold);
+  EXPECT_EQ(xo.dissolve_folded_cone_cells, rsp::extract::ExtractOptions{}.dissolve_folded_cone_cells);
+  // features: remeshing of sliver inputs.
+  const stages::FeaturesOptions fd;
+  const stages::FeaturesOptions fo = pipeline::features_options_table().to_struct(c.stage_options("features"));
+  EXPECT_EQ(fo.remesh, fd.remesh);
+  EXPECT_EQ(c.stage_options("features")["remesh"], "auto");
+  EXPECT_EQ(fo.remesh_faces, fd.remesh_faces);
+  EXPECT_EQ(fo.remesh_iterations, fd.remesh_iterations);
+  EXPECT_EQ(fo.remesh_trigger_angle_deg, fd.remesh_trigger_angle_deg);
+  EXPECT_EQ(fo.remesh_trigger_fraction, fd.remesh_trigger_fraction);
 
   auto error = [&](const Json& stages_json) -> std::string {
     try {
