@@ -8,10 +8,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/halfedge.h"
 
 namespace rsp::stages {
 namespace {
@@ -41,15 +41,7 @@ SurfaceMesh to_surface_mesh(const core::Mesh& mesh) {
 }
 
 int euler_characteristic(const core::Mesh& mesh) {
-  std::vector<std::pair<int, int>> edges;
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = mesh.triangles(f, k), b = mesh.triangles(f, (k + 1) % 3);
-      edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  std::sort(edges.begin(), edges.end());
-  const int ne = int(std::unique(edges.begin(), edges.end()) - edges.begin());
-  return mesh.num_vertices() - ne + mesh.num_faces();
+  return core::HalfedgeMesh(mesh.triangles, mesh.num_vertices()).euler_characteristic();
 }
 
 // Vertices and face centroids of `from` (the points a surface distance is sampled at).
@@ -133,10 +125,10 @@ RemeshResult remesh_keeping_constraints(const core::Mesh& mesh, const std::vecto
       out.constrained_edges.push_back({std::min(a, b), std::max(a, b)});
     }
   std::sort(out.constrained_edges.begin(), out.constrained_edges.end());
-  if (euler_characteristic(out.mesh) != euler_characteristic(mesh)) {
+  const int chi_in = euler_characteristic(mesh), chi_out = euler_characteristic(out.mesh);
+  if (chi_out != chi_in) {
     std::ostringstream os;
-    os << "features.remesh changed the Euler characteristic (" << euler_characteristic(mesh) << " -> "
-       << euler_characteristic(out.mesh) << ")";
+    os << "features.remesh changed the Euler characteristic (" << chi_in << " -> " << chi_out << ")";
     throw core::Error(core::ErrorCode::internal, os.str());
   }
   const double diag = (mesh.vertices.colwise().maxCoeff() - mesh.vertices.colwise().minCoeff()).norm();

@@ -19,6 +19,7 @@
 #include "stages/frame_field/frame_field_stage.h"
 #include "stages/integrate/integrate.h"
 #include "stages/rsp/rsp_solver.h"
+#include "tests/quantize/seamless_map_of_mesh.h"
 #include "tests/support/seamless_map_generators.h"
 
 namespace rsp::quantize {
@@ -48,18 +49,7 @@ TEST(QuantizeTimeBudget, SpentBudgetFailsWithItsMessage) {
 }
 
 SeamlessMap mambo_seamless_map(const std::string& name) {
-  core::Mesh mesh = core::read_mesh(std::string(RSP_SOURCE_DIR) + "/benchmarks/gate/meshes/" + name);
-  core::normalize_area(mesh);
-  const stages::FeatureMesh fm = stages::detect_features(mesh);
-  const stages::FrameField field = stages::compute_frame_field(fm);
-  const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
-  const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
-  const stages::RspSolution sol = stages::solve_rsp(topo, geom, field, fm.edge_constrained, stages::RspOptions{});
-  EXPECT_TRUE(sol.converged);
-  const stages::CutGraph cut = stages::build_cut_graph(topo, field);
-  const stages::Parameterization p =
-      stages::integrate_parameterization(topo, geom, field, fm.edge_constrained, cut, sol.u, sol.v, sol.theta, {});
-  return seamless_map_from_integrate(fm.mesh, p, fm.edge_constrained, field);
+  return rsp::testing::seamless_map_of_mesh("benchmarks/gate/meshes/" + name);
 }
 
 // S5 at 4000 quads: with the cut translations rounded under the parity repair the first scale gives

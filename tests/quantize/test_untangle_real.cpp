@@ -18,6 +18,7 @@
 #include "stages/frame_field/frame_field_stage.h"
 #include "stages/integrate/integrate.h"
 #include "stages/rsp/rsp_solver.h"
+#include "tests/quantize/seamless_map_of_mesh.h"
 
 namespace rsp::quantize {
 namespace {
@@ -29,20 +30,7 @@ int count_non_positive(const SeamlessMap& m) {
   return n;
 }
 
-SeamlessMap spot_seamless_map() {
-  core::Mesh mesh = core::read_mesh(std::string(RSP_SOURCE_DIR) + "/examples/spot.obj");
-  core::normalize_area(mesh);
-  const stages::FeatureMesh fm = stages::detect_features(mesh);
-  const stages::FrameField field = stages::compute_frame_field(fm);
-  const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
-  const core::Geometry geom = core::compute_geometry(fm.mesh, topo);
-  const stages::RspSolution sol = stages::solve_rsp(topo, geom, field, fm.edge_constrained, stages::RspOptions{});
-  EXPECT_TRUE(sol.converged);
-  const stages::CutGraph cut = stages::build_cut_graph(topo, field);
-  const stages::Parameterization p =
-      stages::integrate_parameterization(topo, geom, field, fm.edge_constrained, cut, sol.u, sol.v, sol.theta, {});
-  return seamless_map_from_integrate(fm.mesh, p, fm.edge_constrained, field);
-}
+SeamlessMap spot_seamless_map() { return rsp::testing::seamless_map_of_mesh("examples/spot.obj"); }
 
 TEST(UntangleReal, SpotFoldsAreRemovedAndTheMapStaysSeamless) {
   SeamlessMap map = spot_seamless_map();

@@ -23,6 +23,7 @@
 #include "stages/load/load_stage.h"
 #include "stages/rsp/rsp_kkt_solver.h"
 #include "stages/rsp/rsp_solver.h"
+#include "rsp_cube_case.h"
 
 namespace rsp {
 namespace {
@@ -30,34 +31,8 @@ namespace {
 using stages::RspOptions;
 using stages::RspSolution;
 
-// Spherified cube with the face-axis reference frame (as in test_rsp_kkt_solver.cpp): 8 cones, closed.
-struct CubeCase {
-  core::Mesh mesh;
-  core::HalfedgeMesh topo;
-  core::Geometry geom;
-  stages::FrameField field;
-};
-
-CubeCase make_cube(int n) {
-  CubeCase s;
-  s.mesh = core::make_spherified_cube(n);
-  core::normalize_area(s.mesh);
-  s.topo = core::HalfedgeMesh(s.mesh.triangles, s.mesh.num_vertices());
-  s.geom = core::compute_geometry(s.mesh, s.topo);
-  std::vector<double> xi(s.topo.num_faces());
-  for (int f = 0; f < s.topo.num_faces(); ++f) {
-    core::Vec3 c = core::Vec3::Zero();
-    for (int k = 0; k < 3; ++k) c += s.mesh.vertices.row(s.mesh.triangles(f, k)).transpose();
-    int ax = 0;
-    for (int k = 1; k < 3; ++k)
-      if (std::abs(c[k]) > std::abs(c[ax])) ax = k;
-    core::Vec3 a1 = core::Vec3::Zero();
-    a1[(ax + 1) % 3] = 1.0;
-    xi[f] = s.geom.angle_in_face(f, a1);
-  }
-  s.field = stages::build_reference_frame(s.topo, s.geom, xi, {}, 0);
-  return s;
-}
+using rsp::testing::CubeCase;
+using rsp::testing::make_cube;
 
 // The session-4 solver: no inertia test, no inertia fallback, no second-order correction, multipliers
 // stepped by t, no early stop.
