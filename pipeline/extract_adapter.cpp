@@ -7,6 +7,7 @@
 #include "pipeline/extract_artifact.h"
 #include "pipeline/feature_mesh_artifact.h"
 #include "pipeline/goals.h"
+#include "pipeline/mesh_artifact.h"
 #include "pipeline/quantize_artifact.h"
 
 namespace rsp::pipeline {
@@ -113,16 +114,51 @@ std::string describe_extract(const Json& s) {
   return out;
 }
 
+// The user's triangles (the `load` mesh) in user units.
+core::Mesh original_in_user_units(const MeshArtifact& load) {
+  core::Mesh m = load.mesh;
+  for (int i = 0; i < m.num_vertices(); ++i) {
+    const core::Vec3 x = m.vertices.row(i).transpose();
+    m.vertices.row(i) = load.transform.to_user(x).transpose();
+  }
+  return m;
+}
+
+// A remeshed input (features.remesh): the distances, Euler characteristic and boundary loops are
+// measured against the user's original triangles; the values against the remeshed surface the map
+// lives on move to "remeshed_surface". Feature coverage stays against the remeshed surface's curves
+// (the kept creases; the original's raw 40-degree edges include the sliver noise).
+Json against_original_input(Json metrics, const extract::QuadMesh& quads, const core::Mesh& original,
+                            const MetricsOptions& mo) {
+  const extract::QuadMetrics o = extract::compute_quad_metrics(quads, original, {}, mo);
+  Json remeshed = Json::object();
+  const char* keys[] = {"hausdorff",     "hausdorff_quad_to_input", "hausdorff_input_to_quad",
+                        "mean_distance", "vertex_distance_max",     "bbox_diagonal",
+                        "euler_input",   "boundary_loops_input"};
+  for (const char* k : keys) remeshed[k] = metrics[k];
+  metrics["remeshed_surface"] = remeshed;
+  metrics["hausdorff"] = o.hausdorff;
+  metrics["hausdorff_quad_to_input"] = o.hausdorff_quad_to_input;
+  metrics["hausdorff_input_to_quad"] = o.hausdorff_input_to_quad;
+  metrics["mean_distance"] = o.mean_distance;
+  metrics["vertex_distance_max"] = o.vertex_distance_max;
+  metrics["bbox_diagonal"] = o.bbox_diagonal;
+  metrics["euler_input"] = o.euler_input;
+  metrics["boundary_loops_input"] = o.boundary_loops_input;
+  metrics["distances_against"] = "original input (remeshed by features.remesh)";
+  return metrics;
+}
+
 }  // namespace
 
 void register_extract_stage(StageRegistry& registry) {
   registry.add_codec(extract_artifact_codec());
   StageDef s;
   s.name = "extract";
-  s.version = 6;  // 6: collapsed quads relaxed, folded cone cells dissolved; 5: inverted quads repaired;
+  s.version = 7;  // 7: a remeshed input's distances against the original triangles; 6: collapsed quads relaxed, folded cone cells dissolved; 5: inverted quads repaired;
                   // 4: fold repair, degenerate uv triangles, unbounded face walks
   s.options = &extract_options_table();
-  s.inputs = {"features", "quantize"};
+  s.inputs = {"features", "quantize", "load"};
   s.output = kExtractArtifactType;
   s.doc = "QEx-style extraction of the pure quad mesh from the integer-grid map, topology checks and quality "
           "metrics (QUANTIZE_EXTRACT 2, 6.5-6.7, 8).";
@@ -147,10 +183,16 @@ void register_extract_stage(StageRegistry& registry) {
     const stages::FeatureMesh input = feature_mesh_in_user_units(fma);
     MetricsOptions mo = options;
     mo.target_faces = int(derive_goals(ctx.config.target, core::surface_area(input.mesh)).faces);
+    const bool remeshed = fma.features.num_input_vertices == 0 && fma.features.mesh.num_vertices() > 0;
+    const core::Mesh original =
+        remeshed ? original_in_user_units(artifact_value<MeshArtifact>(ctx.inputs.at(2), "load")) : core::Mesh{};
+    const auto metrics_of = [&](const extract::QuadMesh& quads) {
+      Json m = quad_metrics_json(extract::compute_quad_metrics(quads, input.mesh, input.edge_constrained, mo));
+      return remeshed ? against_original_input(std::move(m), quads, original, mo) : m;
+    };
     Json metrics_json, smooth_json = {{"iterations", 0}};
     if (options.iterations > 0) {
-      const Json unsmoothed =
-          quad_metrics_json(extract::compute_quad_metrics(r.mesh, input.mesh, input.edge_constrained, mo));
+      const Json unsmoothed = metrics_of(r.mesh);
       // Held: feature corners and cones (+ boundary corners: index != 0) of the mesh the map lives on.
       std::vector<int> fixed = input.feature_corners;
       if (input.mesh.num_vertices() == igm.mesh.num_vertices())
@@ -159,10 +201,10 @@ void register_extract_stage(StageRegistry& registry) {
       const extract::SmoothReport sr =
           extract::smooth_quad_mesh(r.mesh, input.mesh, input.edge_constrained, fixed, options);
       smooth_json = smooth_report_json(sr, options);
-      metrics_json = quad_metrics_json(extract::compute_quad_metrics(r.mesh, input.mesh, input.edge_constrained, mo));
+      metrics_json = metrics_of(r.mesh);
       metrics_json["unsmoothed"] = unsmoothed;
     } else {
-      metrics_json = quad_metrics_json(extract::compute_quad_metrics(r.mesh, input.mesh, input.edge_constrained, mo));
+      metrics_json = metrics_of(r.mesh);
     }
     metrics_json["smoothing"] = smooth_json;
     const extract::ExtractReport& e = r.report;

@@ -137,7 +137,7 @@ void register_features_stage(StageRegistry& registry) {
   registry.add_codec(feature_mesh_artifact_codec());
   StageDef s;
   s.name = "features";
-  s.version = 6;  // 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming;
+  s.version = 7;  // 7: remeshed curve vertices put back onto the input curves; 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming;
                   // 5: junction cusp trimming, refinement flip / apex options; 6: remeshing of sliver inputs
   s.options = &features_options_table();
   s.inputs = {"load"};
@@ -193,6 +193,7 @@ void register_features_stage(StageRegistry& registry) {
                    {"sliver_fraction", r.sliver_fraction},
                    {"remesh_faces", r.num_remesh_faces},
                    {"remesh_max_distance", r.remesh_max_distance},
+                   {"remesh_vertices_off_curves", r.remesh_vertices_off_curves},
                    {"remesh_seconds", r.remesh_seconds}};
     if (options.write_debug_obj) {
       if (ctx.config.cache.enabled) {

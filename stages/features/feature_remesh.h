@@ -1,7 +1,8 @@
 // Feature-preserving isotropic remeshing before feature detection (issue 8): raw CAD tessellations
 // (STL exports of the ABC parts: up to 99% of the triangles have a corner below 1 degree) make the
 // rsp integrability rows so ill-conditioned that the solve stalls. The remesher (CGAL PMP
-// isotropic_remeshing) keeps the constrained edges as polylines (their vertices slide along them),
+// isotropic_remeshing) keeps the constrained edges as polylines (their vertices slide along them and
+// are put back onto the input's polylines afterwards),
 // never moves the given fixed vertices (feature corners) and projects every vertex onto the input.
 #pragma once
 #include <array>
@@ -20,6 +21,8 @@ struct RemeshResult {
                                                       // input's constrained polylines, resampled
   double max_distance = 0.0;  // symmetric max distance between input and output (vertices and face
                               // centroids of each to the other surface), as a fraction of the bbox diagonal
+  int vertices_off_curves = 0;  // constrained vertices not put back onto the input's curves (a flip or a
+                                // move above half the target edge length would have been needed)
 };
 
 // constrained_edges: vertex pairs of `mesh` (boundary edges are always kept as polylines too);

@@ -166,12 +166,14 @@ FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOpti
   rep.sliver_fraction = slivers;
   rep.num_remesh_faces = remeshed.mesh.num_faces();
   rep.remesh_max_distance = remeshed.max_distance;
+  rep.remesh_vertices_off_curves = remeshed.vertices_off_curves;
   rep.remesh_seconds = remesh_seconds;
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ostringstream os;
   os << "features: remeshed (" << 100.0 * slivers << "% of the faces have a corner below "
      << options.remesh_trigger_angle_deg << " deg): " << input.num_faces() << " -> " << rep.num_remesh_faces
-     << " faces, max distance " << rep.remesh_max_distance << " of the diagonal, " << remesh_seconds << " s; "
+     << " faces, max distance " << rep.remesh_max_distance << " of the diagonal, "
+     << rep.remesh_vertices_off_curves << " curve vertices not put back on the input curves, " << remesh_seconds << " s; "
      << first_rep.num_sharp_edges << " sharp edges in " << first_rep.num_sharp_networks << " networks: kept "
      << first_rep.num_networks_kept << " (" << first_rep.num_sharp_edges_kept << " edges), dropped "
      << first_rep.num_networks_dropped_short << " short + " << first_rep.num_networks_dropped_noisy << " noisy; "

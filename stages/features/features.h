@@ -123,6 +123,7 @@ struct FeaturesReport {
   double sliver_fraction = 0.0;   // input faces with a corner below remesh_trigger_angle_deg (after cap flips)
   int num_remesh_faces = 0;       // faces after remeshing, before the refinement
   double remesh_max_distance = 0; // symmetric max distance input <-> remeshed, fraction of the bbox diagonal
+  int remesh_vertices_off_curves = 0;  // constrained vertices not put back onto the input curves
   double remesh_seconds = 0.0;
   int num_output_vertices = 0, num_output_faces = 0;
   double seconds = 0.0;

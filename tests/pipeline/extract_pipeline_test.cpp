@@ -15,6 +15,7 @@
 #include "core/mesh_io.h"
 #include "core/mesh_generators.h"
 #include "extract/quad_mesh.h"
+#include "extract/quad_metrics.h"
 #include "pipeline/config.h"
 #include "pipeline/extract_artifact.h"
 #include "pipeline/product.h"
@@ -216,6 +217,7 @@ TEST_F(ExtractPipelineTest, SpotOutputSatisfiesEveryInvariantWithAndWithoutSmoot
   EXPECT_LT(m["vertex_distance_max"].get<double>(), 1e-9);
   EXPECT_EQ(m["smoothing"]["iterations"], 0);
   EXPECT_FALSE(m.contains("unsmoothed"));
+  EXPECT_FALSE(m.contains("remeshed_surface"));  // spot is not remeshed: one set of distances
   EXPECT_EQ(m["euler_input"], 2);
   EXPECT_EQ(m["euler_output"], 2);
   int hist = 0;
@@ -255,6 +257,46 @@ TEST_F(ExtractPipelineTest, SpotOutputSatisfiesEveryInvariantWithAndWithoutSmoot
   ASSERT_EQ(ply.num_vertices(), q.num_vertices());
   EXPECT_EQ((ply.vertices - q.vertices).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(Json::parse(tu::slurp(dir / "spot.metrics.json")), m);
+}
+
+// A remeshed input (features.remesh = auto: an open cylinder of full-height slivers, 0.9 deg corners):
+// the distances are measured against the user's original triangles, the values against the remeshed
+// surface the map lives on are kept beside them. The quad vertices lie on the remeshed surface
+// (distance 0 there) but off the original 400-gon prism by the chords of the remeshed triangles.
+TEST_F(ExtractPipelineTest, RemeshedInputIsMeasuredAgainstTheOriginalTriangles) {
+  const core::Mesh cylinder = core::make_open_cylinder(400, 2);
+  core::write_obj(dir / "sliver_cylinder.obj", cylinder);
+  const pipeline::RunResult r = pipeline::run_pipeline(
+      config(dir / "sliver_cylinder.obj", "cylinder.obj", {{"faces", 300}}, {"stages.features.remesh_faces=2000"}),
+      registry, {});
+  ASSERT_TRUE(r.output_written);
+  EXPECT_TRUE(record(r, "features").summary.value("remeshed", false));
+  const auto xa = registry.codec(pipeline::kExtractArtifactType).load(record(r, "extract").cache_dir);
+  const auto& ex = pipeline::artifact_value<pipeline::ExtractArtifact>(xa, "extract");
+  const Json m = Json::parse(tu::slurp(dir / "cylinder.metrics.json"));
+  EXPECT_EQ(m, ex.metrics);
+  ASSERT_TRUE(m.contains("remeshed_surface"));
+  EXPECT_EQ(m["distances_against"], "original input (remeshed by features.remesh)");
+  // The same numbers as the metrics of the output against the original file, computed here.
+  const core::Mesh original = core::read_mesh(dir / "sliver_cylinder.obj");
+  const rsp::extract::QuadMetrics o = rsp::extract::compute_quad_metrics(ex.mesh, original);
+  // (Up to round-off: the stage's input went through the load normalization and back.)
+  EXPECT_NEAR(m["hausdorff"].get<double>(), o.hausdorff, 1e-9 * o.hausdorff);
+  EXPECT_NEAR(m["mean_distance"].get<double>(), o.mean_distance, 1e-9 * o.mean_distance);
+  EXPECT_NEAR(m["vertex_distance_max"].get<double>(), o.vertex_distance_max, 1e-9 * o.vertex_distance_max);
+  // On the remeshed surface the quad vertices are exact; against the prism they are off by a chord
+  // sagitta: with edges of about 0.12 on radius 1, about 0.12^2 / 8 = 0.002, i.e. below 0.1% of the diagonal.
+  const Json& rs = m["remeshed_surface"];
+  EXPECT_LT(rs["vertex_distance_max"].get<double>(), 1e-9);
+  EXPECT_GT(m["vertex_distance_max"].get<double>(), 1e-6);
+  EXPECT_LT(m["vertex_distance_max"].get<double>(), 1e-3);
+  EXPECT_EQ(m["euler_input"], 0);
+  EXPECT_EQ(m["euler_output"], 0);
+  EXPECT_EQ(m["boundary_loops_input"], 2);
+  EXPECT_EQ(rs["boundary_loops_input"], 2);
+  // The remeshed surface is inscribed in the input (chords): the same box up to a sagitta.
+  EXPECT_NEAR(m["bbox_diagonal"].get<double>(), rs["bbox_diagonal"].get<double>(), 1e-3);
+  EXPECT_LE(rs["bbox_diagonal"].get<double>(), m["bbox_diagonal"].get<double>() + 1e-12);
 }
 
 // alligator (shared data, one boundary loop): the output boundary loop has more than 256 grid edges

@@ -4,6 +4,7 @@
 // the slivers must not, and a well-shaped mesh must be left alone.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -14,6 +15,7 @@
 #include "core/error.h"
 #include "core/halfedge.h"
 #include "core/mesh.h"
+#include "core/mesh_generators.h"
 #include "stages/features/feature_remesh.h"
 #include "stages/features/features.h"
 
@@ -125,6 +127,52 @@ TEST(FeaturesRemesh, SliverBoxIsRemeshedKeepingCornersCreasesAndArea) {
     const core::Vec3 mid = 0.5 * (fm.mesh.vertices.row(topo.from(h)) + fm.mesh.vertices.row(topo.to(h))).transpose();
     EXPECT_EQ(bool(fm.edge_constrained[e]), extreme_coordinates(mid) >= 2) << "edge " << e;
   }
+}
+
+// A curved boundary: an open cylinder of full-height slivers (corners 0.9 deg) around a 400-gon. CGAL
+// relaxes boundary vertices along the remeshed polyline (they drifted 1.3% of the radius inside the
+// polygon before the projection back onto the input curves); every boundary vertex must lie on the
+// input's boundary polygon, and the remeshed surface within a chord sagitta of the input.
+TEST(FeaturesRemesh, CurvedBoundaryVerticesStayOnTheInputPolygon) {
+  const int n = 400;
+  const core::Mesh cylinder = core::make_open_cylinder(n, 2);
+  FeaturesOptions o;
+  o.remesh_faces = 2000;
+  FeaturesReport rep;
+  const FeatureMesh fm = detect_features(cylinder, o, &rep);
+  ASSERT_TRUE(rep.remeshed);
+  EXPECT_EQ(rep.remesh_vertices_off_curves, 0);
+  const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
+  EXPECT_EQ(topo.euler_characteristic(), 0);
+  EXPECT_EQ(topo.num_boundary_loops(), 2);
+  // Distance of a point at height z = 0 or 2 to the 400-gon of radius 1 in its plane.
+  auto distance_to_polygon = [&](const core::Vec3& p) {
+    double best = 1e300;
+    for (int i = 0; i < n; ++i) {
+      const double a0 = 2 * M_PI * i / n, a1 = 2 * M_PI * (i + 1) / n;
+      const core::Vec3 a(std::cos(a0), std::sin(a0), p.z()), b(std::cos(a1), std::sin(a1), p.z());
+      const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      best = std::min(best, (a + t * (b - a) - p).norm());
+    }
+    return best;
+  };
+  int boundary = 0;
+  double worst = 0, min_radius = 2;
+  for (int v = 0; v < fm.mesh.num_vertices(); ++v) {
+    const core::Vec3 p = fm.mesh.vertices.row(v).transpose();
+    min_radius = std::min(min_radius, std::hypot(p.x(), p.y()));
+    if (!topo.is_boundary_vertex(v)) continue;
+    ++boundary;
+    EXPECT_TRUE(std::abs(p.z()) < 1e-12 || std::abs(p.z() - 2.0) < 1e-12) << "vertex " << v;
+    worst = std::max(worst, distance_to_polygon(p));
+  }
+  std::printf("  sliver cylinder: %d -> %d faces, %d boundary vertices, max distance to the polygon %.2e, min radius %.6f\n",
+              cylinder.num_faces(), fm.mesh.num_faces(), boundary, worst, min_radius);
+  EXPECT_GT(boundary, 60);  // edges of about 0.12 on two loops of length 2 pi
+  EXPECT_LT(worst, 1e-12);
+  // Interior vertices are CGAL-projected onto the input too: nothing lies inside the polygon's inradius.
+  EXPECT_GT(min_radius, std::cos(M_PI / n) - 1e-9);
+  EXPECT_LT(rep.remesh_max_distance, 1e-3);  // chord sagitta of ~0.12-long edges on radius 1, over diagonal 3.46
 }
 
 TEST(FeaturesRemesh, WellShapedMeshIsLeftAloneByAuto) {
