@@ -5,10 +5,12 @@
 // per factorization, and the growth exponent of CPU time vs |F|; times the numpy prototype on the
 // smallest case. Target on the 2-core dev machine: <= 3 s at 50k triangles, < 2 GB at 100k.
 // Usage: rsp_bench_rsp [--sizes 20,41,65,91] [--methods schur,ldlt] [--ldlt-max-faces 60000]
-//                      [--no-prototype]
+//                      [--no-prototype] [--phases]
 // (make_spherified_cube(n) has 12 n^2 triangles: 20 -> 4800, 41 -> 20172, 65 -> 50700, 91 -> 99372.)
 // Methods: schur = supernodal LL^T of the primal Schur complement + GMRES (default solver),
-// ldlt = the previous simplicial LDL^T of the quasi-definite KKT (RSP_KKT_METHOD=ldlt).
+// ldlt = the previous simplicial LDL^T of the quasi-definite KKT
+// (RSP_KKT_METHOD=ldlt). --phases adds a line of CPU seconds per phase (pattern, assembly,
+// evaluation, S refill, symbolic analysis, numeric factorization, Krylov solve).
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -38,6 +40,10 @@ struct Result {
   int ok = 0;
   int faces = 0, iterations = 0, factorizations = 0, reuses = 0, krylov = 0, fallbacks = 0;
   double wall = 0, cpu = 0, factor_cpu = 0, max_g = 0, nnz_factor = 0, flops = 0, peak_mb = 0;
+  // CPU seconds per phase (kkt_solver_totals / kkt_problem_times).
+  double kkt_pattern = 0, assemble = 0, evaluate = 0, s_pattern = 0, refill = 0, analyze = 0, numeric = 0,
+         failed_s = 0, krylov_s = 0;
+  int failed = 0, evaluations = 0;
 };
 
 double process_cpu_seconds() {
@@ -84,6 +90,18 @@ Result run_case(int n) {
   r.factor_cpu = tot.factor_seconds;
   r.nnz_factor = tot.nnz_factor;
   r.flops = tot.flops;
+  const auto& pt = rsp::stages::rsp_detail::kkt_problem_times();
+  r.kkt_pattern = pt.pattern_seconds;
+  r.assemble = pt.assemble_seconds;
+  r.evaluate = pt.evaluate_seconds;
+  r.evaluations = pt.evaluations;
+  r.s_pattern = tot.pattern_seconds;
+  r.refill = tot.refill_seconds;
+  r.analyze = tot.analyze_seconds;
+  r.numeric = tot.numeric_seconds;
+  r.failed = tot.failed_factorizations;
+  r.failed_s = tot.failed_seconds;
+  r.krylov_s = tot.solve_seconds;
   return r;
 }
 
@@ -172,6 +190,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> methods = {"schur", "ldlt"};
   int ldlt_max_faces = 60000;  // the legacy path at 100k takes minutes: skipped unless asked
   bool prototype = true;
+  bool phases = false;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     if (arg == "--sizes" && a + 1 < argc) {
@@ -183,8 +202,10 @@ int main(int argc, char** argv) {
       ldlt_max_faces = std::atoi(argv[++a]);
     } else if (arg == "--no-prototype") {
       prototype = false;
+    } else if (arg == "--phases") {
+      phases = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--sizes 20,41,65,91] [--methods schur,ldlt] [--ldlt-max-faces N] [--no-prototype]\n",
+      std::fprintf(stderr, "usage: %s [--sizes 20,41,65,91] [--methods schur,ldlt] [--ldlt-max-faces N] [--no-prototype] [--phases]\n",
                    argv[0]);
       return 2;
     }
@@ -215,9 +236,28 @@ int main(int argc, char** argv) {
       if (!r.ok) std::printf("  NOT CONVERGED");
       if (r.fallbacks) std::printf("  (%d fallbacks)", r.fallbacks);
       std::printf("\n");
+      if (phases)
+        std::printf("       phases (CPU s): kkt pattern %.2f, assemble %.2f, evaluate %.2f (%d), S pattern %.2f, "
+                    "S refill %.2f, analyze %.2f, numeric %.2f (failed %d: %.2f), krylov %.2f, other %.2f\n",
+                    r.kkt_pattern, r.assemble, r.evaluate, r.evaluations, r.s_pattern, r.refill, r.analyze, r.numeric,
+                    r.failed, r.failed_s, r.krylov_s,
+                    r.cpu - (r.kkt_pattern + r.assemble + r.evaluate + r.s_pattern + r.refill + r.analyze + r.numeric +
+                             r.krylov_s));
       std::fflush(stdout);
       table[m].push_back(r);
     }
+  // Growth exponent of CPU time over the whole size range (least-squares slope of log cpu vs log faces).
+  for (size_t m = 0; m < methods.size(); ++m) {
+    if (table[m].size() < 2) continue;
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    const double cnt = static_cast<double>(table[m].size());
+    for (const Result& r : table[m]) {
+      const double lx = std::log(double(r.faces)), ly = std::log(r.cpu);
+      sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly;
+    }
+    std::printf("growth exponent %s (CPU, least squares over %d sizes): %.2f\n", methods[m].c_str(),
+                static_cast<int>(table[m].size()), (cnt * sxy - sx * sy) / (cnt * sxx - sx * sx));
+  }
   // Speed-up of the first method over the others at equal sizes (CPU time, same run).
   for (size_t m = 1; m < methods.size(); ++m)
     for (const Result& b : table[m])

@@ -1,12 +1,17 @@
 #include "stages/rsp/kkt_schur.h"
 
 #include <algorithm>
+#include <ctime>
 
 #include "core/error.h"
 
 namespace rsp::stages::rsp_detail {
 
 using Eigen::VectorXd;
+
+namespace {
+double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+}  // namespace
 
 KktSchurSpd::KktSchurSpd(int n, core::SparseOrdering ordering) : n_(n), solver_(core::SolverKind::spd) {
   solver_.set_ordering(ordering);
@@ -56,7 +61,14 @@ void KktSchurSpd::build_pattern(const core::SparseMatrix& k) {
 }
 
 void KktSchurSpd::factorize(const core::SparseMatrix& k, double dc, double diag_shift) {
-  if (!analyzed_) build_pattern(k);
+  times_ = PhaseTimes{};
+  double t = cpu_now();
+  auto lap = [&](double& into) {
+    const double now = cpu_now();
+    into += now - t;
+    t = now;
+  };
+  if (!analyzed_) build_pattern(k), lap(times_.pattern);
   const double* kv = k.valuePtr();
   double* sv = s_.valuePtr();
   std::fill(sv, sv + s_.nonZeros(), 0.0);
@@ -65,11 +77,19 @@ void KktSchurSpd::factorize(const core::SparseMatrix& k, double dc, double diag_
   for (size_t i = 0; i < p_dst_.size(); ++i) sv[p_dst_[i]] += kv[p_a_[i]] * kv[p_b_[i]] * inv;
   if (diag_shift > 0)
     for (int d : diag_) sv[d] *= 1.0 + diag_shift;
+  lap(times_.refill);
   if (!analyzed_) {
     solver_.analyze(s_);
     analyzed_ = true;
+    lap(times_.analyze);
   }
-  solver_.factorize(s_);  // throws when S is not positive definite
+  try {
+    solver_.factorize(s_);  // throws when S is not positive definite
+  } catch (...) {
+    lap(times_.numeric);
+    throw;
+  }
+  lap(times_.numeric);
   dc_ = dc;
   // Keep B (the primal rows of the dual columns) of this k: apply() inverts this k_reg even after
   // the caller refills k.

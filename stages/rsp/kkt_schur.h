@@ -30,6 +30,11 @@ class KktSchurSpd {
   Eigen::VectorXd apply(const Eigen::VectorXd& r) const;
   core::FactorStats stats() const { return solver_.stats(); }
   double dc() const { return dc_; }
+  // CPU seconds of the phases of the last factorize() call (benchmark diagnostics).
+  struct PhaseTimes {
+    double pattern = 0, refill = 0, analyze = 0, numeric = 0;
+  };
+  const PhaseTimes& last_times() const { return times_; }
 
  private:
   void build_pattern(const core::SparseMatrix& k);
@@ -43,6 +48,7 @@ class KktSchurSpd {
   // S values: s[h_dst[i]] = k[h_src[i]] (H part); s[p_dst[i]] += k[p_a[i]] k[p_b[i]] / dc (B^T B part).
   std::vector<int> h_src_, h_dst_, p_a_, p_b_, p_dst_, diag_;
   bool analyzed_ = false;
+  PhaseTimes times_;
 };
 
 }  // namespace rsp::stages::rsp_detail

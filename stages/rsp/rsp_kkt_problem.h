@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <cmath>
+#include <ctime>
 #include <utility>
 #include <vector>
 
@@ -21,6 +22,17 @@ struct LinearRow {
   double rhs = 0.0;
 };
 
+// Process-wide CPU seconds of KKT assembly and residual evaluation (benchmark diagnostics only).
+struct KktProblemTimes {
+  double assemble_seconds = 0, evaluate_seconds = 0, pattern_seconds = 0;
+  int assembles = 0, evaluations = 0;
+};
+inline KktProblemTimes& kkt_problem_times() {
+  static KktProblemTimes times;
+  return times;
+}
+inline double kkt_cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
 inline double max_abs(const VectorXd& a) { return a.size() ? a.cwiseAbs().maxCoeff() : 0.0; }
 
 // Residual state of the KKT system at (x, lambda) (RSP_MATH 5.2).
@@ -37,6 +49,7 @@ class KktProblem {
              const std::vector<double>& prox_diag, const std::vector<double>& mass)
       : sys_(sys), obj_(obj), lin_(lin), n_(sys.num_variables()), mg_(sys.num_rows()),
         ma_(static_cast<int>(lin.size())), kkt_(n_ + mg_ + ma_, n_ + mg_ + ma_), mass_(mass) {
+    const double t0 = kkt_cpu_seconds();
     // Fixed pattern of [H + delta M, J^T, A^T; J, 0, 0; A, 0, 0], registered once (RSP_MATH 10).
     for (const auto& [r, c] : obj_.hessian_pattern()) kkt_.add(r, c);
     prox_.assign(prox_diag.begin(), prox_diag.end());
@@ -67,6 +80,7 @@ class KktProblem {
     for (int c = n_; c < size(); ++c)
       for (int k = m.outerIndexPtr()[c]; k < m.outerIndexPtr()[c + 1]; ++k)
         if (m.innerIndexPtr()[k] == c) dual_diagonal_.push_back(k);
+    kkt_problem_times().pattern_seconds += kkt_cpu_seconds() - t0;
   }
 
   // The KKT matrix with -dc on the dual diagonal: quasi-definite when H + dx M is positive
@@ -83,6 +97,12 @@ class KktProblem {
   int num_linear_rows() const { return ma_; }
 
   void evaluate(State& s) const {
+    const double t0 = kkt_cpu_seconds();
+    evaluate_untimed(s);
+    kkt_problem_times().evaluate_seconds += kkt_cpu_seconds() - t0;
+    ++kkt_problem_times().evaluations;
+  }
+  void evaluate_untimed(State& s) const {
     sys_.evaluate(s.x, s.g_res, s.jac);
     s.a_res.resize(ma_);
     for (int r = 0; r < ma_; ++r) {
@@ -111,6 +131,13 @@ class KktProblem {
   // Refills the KKT values at state s (Hessian of the Lagrangian at (x, lambda_G)); `extra` adds
   // extra * diag(A_i, A_i, A_f) to the proximal term (curvature correction of the merit fallback).
   const core::SparseMatrix& assemble(const State& s, double extra = 0.0) {
+    const double t0 = kkt_cpu_seconds();
+    const core::SparseMatrix& k = assemble_untimed(s, extra);
+    kkt_problem_times().assemble_seconds += kkt_cpu_seconds() - t0;
+    ++kkt_problem_times().assembles;
+    return k;
+  }
+  const core::SparseMatrix& assemble_untimed(const State& s, double extra) {
     kkt_.set_zero();
     int slot = 0;
     obj_.hessian_values(s.x, hobj_);

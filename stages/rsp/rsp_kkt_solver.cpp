@@ -76,7 +76,7 @@ bool KktSolver::solve_if_convex(KktProblem& kkt, const core::SparseMatrix& k, co
     last_shift_ = -1.0;
     for (double shift : {0.0, 1e-10}) {  // shift 0 first, as in solve_schur()
       try {
-        schur_->factorize(k, schur_regularization(k, kkt.num_variables()), shift);
+        factor_schur(k, schur_regularization(k, kkt.num_variables()), shift);
         factored = true;
         last_shift_ = shift;
         break;
@@ -142,7 +142,7 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
   for (double shift : {0.0, 1e-10, 1e-8, 1e-6}) {
     if (shift > max_shift) break;
     try {
-      schur_->factorize(k, dc, shift);
+      factor_schur(k, dc, shift);
       schur_factored_ = true;
       last_shift_ = shift;
       if (trace && shift > 0) std::fprintf(stderr, "kkt schur: diagonal shift %.0e\n", shift);
@@ -166,6 +166,25 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
                  schur_->dc(), r.iterations, r.relative_residual, tot.nnz_factor, tot.flops, tot.factor_seconds,
                  tot.solve_seconds);
   return r.converged && d.allFinite();
+}
+
+void KktSolver::factor_schur(const core::SparseMatrix& k, double dc, double shift) {
+  KktSolverTotals& tot = kkt_solver_totals();
+  auto add = [&](bool failed) {
+    const KktSchurSpd::PhaseTimes& t = schur_->last_times();
+    tot.pattern_seconds += t.pattern;
+    tot.refill_seconds += t.refill;
+    tot.analyze_seconds += t.analyze;
+    tot.numeric_seconds += t.numeric;
+    if (failed) ++tot.failed_factorizations, tot.failed_seconds += t.numeric;
+  };
+  try {
+    schur_->factorize(k, dc, shift);
+  } catch (...) {
+    add(true);
+    throw;
+  }
+  add(false);
 }
 
 VectorXd KktSolver::solve(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context) {

@@ -27,6 +27,11 @@ enum class KktMethod { schur, schur_reuse, ldlt };
 struct KktSolverTotals {
   int solves = 0, factorizations = 0, reuses = 0, krylov_iterations = 0, ldlt_fallbacks = 0, lu_fallbacks = 0;
   double factor_seconds = 0, solve_seconds = 0;  // CPU time of this process
+  // Phases of the Schur factorizations (CPU s): pattern build, S value refill, symbolic analysis,
+  // numeric factorization (successful and failed attempts), and the failed attempts alone.
+  double pattern_seconds = 0, refill_seconds = 0, analyze_seconds = 0, numeric_seconds = 0;
+  int failed_factorizations = 0;
+  double failed_seconds = 0;
   double nnz_factor = 0, flops = 0;              // of the last analysis
 };
 KktSolverTotals& kkt_solver_totals();
@@ -60,6 +65,8 @@ class KktSolver {
   KktMethod method() const { return method_; }
 
  private:
+  // schur_->factorize() with the phase times added to kkt_solver_totals(); rethrows its failure.
+  void factor_schur(const core::SparseMatrix& k, double dc, double shift);
   VectorXd solve_ldlt(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context);
   bool solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d,
                    double max_shift = 1e-6, bool allow_reuse = true, bool* factored = nullptr);
