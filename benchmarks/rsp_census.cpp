@@ -19,6 +19,11 @@
 //     a digest of the solution (sum of |u| + |v| + |theta| and max|x|, to compare two solvers) and the globalization
 //   --session4: the solver of session 4 (inertia_correction, inertia_fallback, second_order_correction and
 //     full_dual_step off, no early stop): a baseline in the same binary
+//   --proximal X, --dual-reg X: RspOptions::proximal / dual_regularization = X
+//   --restart-dual-reg X, --no-early-restart: RspOptions::restart_dual_regularization = X / early_restart = false
+//   --remesh-on N: FeaturesOptions::remesh = on with remesh_faces = N (diagnostics: a differently refined input)
+//   --session6: restart_dual_regularization = 0 and early_restart = false (the session-6 restart: a baseline in
+//     the same binary)
 //   --random-start SEED: u, v uniform in [-1, 1] (std::mt19937(SEED)), theta = 0 (paper 6.2 / Fig. 21 start)
 //   --no-pin-odd-cones, --cusp-angle DEG, --flip-obtuse DEG, --cusp-branch: RspOptions::pin_odd_cones =
 //     false, FeaturesOptions::cusp_angle_deg / flip_obtuse_angle_deg / cusp_drop_branch = true (diagnostics)
@@ -74,6 +79,11 @@ struct Flags {
   bool no_restart = false;           // RspOptions::inertia_restart = false
   bool brief = false;                // one line per mesh with a solution digest
   int random_start = -1;             // >= 0: random u, v start with this seed
+  double proximal = -1;              // >= 0: RspOptions::proximal
+  double dual_reg = -1;              // >= 0: RspOptions::dual_regularization
+  double restart_dual_reg = -1;      // >= 0: RspOptions::restart_dual_regularization
+  bool no_early_restart = false;     // RspOptions::early_restart = false
+  int remesh_faces = 0;              // > 0: FeaturesOptions::remesh = on with this many faces
   double cusp_angle = -1;     // >= 0: FeaturesOptions::cusp_angle_deg
   double flip_obtuse = -1;    // >= 0: FeaturesOptions::flip_obtuse_angle_deg
   bool cusp_branch = false;   // FeaturesOptions::cusp_drop_branch = true
@@ -264,6 +274,7 @@ void census_mesh(const std::string& name, const core::Mesh& mesh, double t_load,
     if (flags.cusp_angle >= 0) fo.cusp_angle_deg = flags.cusp_angle;
     if (flags.flip_obtuse >= 0) fo.flip_obtuse_angle_deg = flags.flip_obtuse;
     if (flags.cusp_branch) fo.cusp_drop_branch = true;
+    if (flags.remesh_faces > 0) fo.remesh = stages::FeaturesRemesh::on, fo.remesh_faces = flags.remesh_faces;
     stages::FeaturesReport frep;
     t0 = Clock::now();
     const stages::FeatureMesh fm = stages::detect_features(mesh, fo, &frep);
@@ -294,6 +305,10 @@ void census_mesh(const std::string& name, const core::Mesh& mesh, double t_load,
     if (flags.no_early_stop) ro.stall_stop_iterations = 0;
     if (flags.no_inertia) ro.inertia_correction = false;
     if (flags.no_restart) ro.inertia_restart = false;
+    if (flags.proximal >= 0) ro.proximal = flags.proximal;
+    if (flags.dual_reg >= 0) ro.dual_regularization = flags.dual_reg;
+    if (flags.restart_dual_reg >= 0) ro.restart_dual_regularization = flags.restart_dual_reg;
+    if (flags.no_early_restart) ro.early_restart = false;
     if (flags.session4) {
       ro.inertia_correction = ro.inertia_fallback = ro.second_order_correction = ro.full_dual_step = false;
       ro.inertia_restart = false;
@@ -389,6 +404,12 @@ int main(int argc, char** argv) {
     else if (a == "--no-restart") flags.no_restart = true;
     else if (a == "--brief") flags.brief = true;
     else if (a == "--random-start" && i + 1 < argc) flags.random_start = std::stoi(argv[++i]);
+    else if (a == "--proximal" && i + 1 < argc) flags.proximal = std::stod(argv[++i]);
+    else if (a == "--dual-reg" && i + 1 < argc) flags.dual_reg = std::stod(argv[++i]);
+    else if (a == "--restart-dual-reg" && i + 1 < argc) flags.restart_dual_reg = std::stod(argv[++i]);
+    else if (a == "--no-early-restart") flags.no_early_restart = true;
+    else if (a == "--remesh-on" && i + 1 < argc) flags.remesh_faces = std::stoi(argv[++i]);
+    else if (a == "--session6") flags.restart_dual_reg = 0, flags.no_early_restart = true;
     else if (a == "--cusp-angle" && i + 1 < argc) flags.cusp_angle = std::stod(argv[++i]);
     else if (a == "--flip-obtuse" && i + 1 < argc) flags.flip_obtuse = std::stod(argv[++i]);
     else if (a == "--cusp-branch") flags.cusp_branch = true;

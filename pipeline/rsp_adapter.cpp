@@ -92,6 +92,20 @@ const OptionTable<RspOptions>& rsp_options_table() {
                    "max_iterations), restart it once from the initial x with inertia_correction on; that attempt "
                    "stops after stall_stop_iterations without progress. No restart when every Newton step passed "
                    "the inertia test.")
+          .boolean("early_restart", &RspOptions::early_restart,
+                   "With inertia_restart: when the authors' rule of the first attempt stalls while its Newton steps "
+                   "blow up (|dx| grown 3x per iteration), the first attempt stops after a third of "
+                   "stall_stop_iterations without progress, so a hopeless attempt hands over to the restart early "
+                   "(cow 59 -> 27 its, M9 89 -> 78). Converging solves are unchanged.")
+          .number("dual_regularization", &RspOptions::dual_regularization,
+                  "tau of a dual regularization -dc I of every KKT step (dc = tau min(1, ||r||) mean ||B_r||^2 / "
+                  "max H_ii; bounded steps where the linearized rows are nearly dependent); 0: off (the exact "
+                  "steps).",
+                  Range::at_least(0.0))
+          .number("restart_dual_regularization", &RspOptions::restart_dual_regularization,
+                  "dual_regularization of the inertia restart; above 0 it also restarts when every step of the "
+                  "failed attempt passed the inertia test. 0: off.",
+                  Range::at_least(0.0))
           .boolean("inertia_fallback", &RspOptions::inertia_fallback,
                    "When the merit line search stalls or collapses too, every later merit step must also pass the "
                    "inertia test (proximal term increased until it does).")
@@ -140,7 +154,7 @@ void register_rsp_stage(StageRegistry& registry) {
   registry.add_codec(rsp_artifact_codec());
   StageDef s;
   s.name = "rsp";
-  s.version = 3;  // 2: inertia fallback of the merit search, second-order correction, full dual step, early stop;
+  s.version = 4;  // 4: early hand-over to the restart on blown-up steps, dual regularization option; 2: inertia fallback of the merit search, second-order correction, full dual step, early stop;
                   // 3: inertia-corrected restart of failed solves
   s.options = &rsp_options_table();
   s.inputs = {"features", "frame_field"};

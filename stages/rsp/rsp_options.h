@@ -92,6 +92,24 @@ struct RspOptions {
   // Config key rsp.full_dual_step: merit steps update the multipliers by the full dlambda whatever the
   // primal step length (the QP's multiplier estimate); false = t * dlambda like the authors' rule.
   bool full_dual_step = true;
+  // Config key rsp.dual_regularization (issues 3, 8): tau of the dual regularization -dc I of every KKT
+  // step, dc = tau min(1, ||r||_2) mean ||B_r||^2 / max H_ii (Levenberg-Marquardt on the constraints,
+  // IPOPT's delta_c): bounded steps where the linearized rows are nearly dependent. 0 = off (exact
+  // J dx = -G, the authors' steps). Off by default: on M4 / mambo_S1_evocube (session 7) tau 1e-4 leaves
+  // the path unchanged (same stall), tau 1 and 100 stall earlier (penalty-like linear convergence).
+  double dual_regularization = 0.0;
+  // Config key rsp.restart_dual_regularization (issues 3, 8): dual_regularization of the restart
+  // (inertia_restart); > 0 also restarts when every Newton step of the failed attempt passed the
+  // inertia test (the restart's steps differ then). 0 = the session-6 restart (default; see above).
+  double restart_dual_regularization = 0.0;
+  // Config key rsp.early_restart (issues 3, 8): when the authors' step rule of the first attempt stalls
+  // while its Newton steps blow up (|dx|_inf grown 3x per iteration over stall_iterations iterations:
+  // nearly dependent linearized rows; M4, M8, mambo_S1_evocube, cow, M9), the merit fallback still runs
+  // (S25 converges 13 merit steps after such a stall) but the first attempt's no-progress stop uses a
+  // third of stall_stop_iterations (10), so a hopeless first attempt hands over to the restart early
+  // (M4 47 -> 27 its, cow 59 -> 27, M9 89 -> 78, evocube 45 -> 25). Steps are unchanged: solves that
+  // converge in the first attempt are bit-identical. Only with inertia_restart.
+  bool early_restart = true;
   double stall_step = 1e-2;
   int stall_iterations = 3;
   // Config key rsp.stall_stop_iterations: early stop (stage error) when the KKT residual ||r||_2 has not

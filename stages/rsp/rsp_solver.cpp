@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <limits>
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +16,7 @@
 #include "stages/rsp/rsp_integrability.h"
 #include "stages/rsp/rsp_objective.h"
 #include "stages/rsp/rsp_kkt_problem.h"
+#include "stages/rsp/kkt_schur.h"
 #include "stages/rsp/rsp_kkt_solver.h"
 
 namespace rsp::stages {
@@ -88,7 +90,7 @@ namespace {
 RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& geom, const FrameField& field,
                           const std::vector<char>& edge_constrained, const RspOptions& options,
                           const RspTargets& targets, const std::vector<double>& initial_guess,
-                          bool restart_attempt) {
+                          bool restart_attempt, bool allow_early_restart) {
   using clock = std::chrono::steady_clock;
   const auto t_start = clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t_start).count(); };
@@ -226,6 +228,49 @@ RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& 
   auto kkt_context = [&](int iteration) {
     return "Newton iteration " + std::to_string(iteration) + " (" + residual_summary(cur) + ")";
   };
+  // Dual regularization (RspOptions::dual_regularization): the KKT matrix with -dc I in its dual block,
+  // dc = tau min(1, ||r||_2) mean ||B_r||^2 / max H_ii, i.e. the step minimizes the quadratic model plus
+  // ||J dx + G||^2 / (2 dc) instead of meeting J dx = -G exactly (Levenberg-Marquardt on the
+  // constraints; IPOPT's delta_c). Bounded steps where the linearized rows are nearly dependent
+  // (M4: the plain step grew 8x per iteration at v8702 / v8703); dc -> 0 with ||r||, so the local
+  // convergence stays quadratic.
+  core::SparseMatrix k_dual;
+  double last_dual_reg = 0.0;
+  auto regularize = [&](const core::SparseMatrix& k) -> const core::SparseMatrix& {
+    if (!(options.dual_regularization > 0)) return k;
+    const int* outer = k.outerIndexPtr();
+    const int* inner = k.innerIndexPtr();
+    const double* val = k.valuePtr();
+    double h_max = 0, b2 = 0;
+    for (int c = 0; c < n; ++c)
+      for (int q = outer[c]; q < outer[c + 1]; ++q)
+        if (inner[q] == c) h_max = std::max(h_max, std::abs(val[q]));
+    for (int c = n; c < k.cols(); ++c)
+      for (int q = outer[c]; q < outer[c + 1] && inner[q] < n; ++q) b2 += val[q] * val[q];
+    const int m = static_cast<int>(k.cols()) - n;
+    if (m == 0 || h_max == 0 || b2 == 0) return k;
+    last_dual_reg = options.dual_regularization * std::min(1.0, cur.err) * (b2 / m) / h_max;
+    k_dual = kkt.regularized(last_dual_reg);  // own copy: the solver reuses kkt's regularized() buffer
+    return k_dual;
+  };
+  // Direct solve of the dual-regularized system through its exact primal Schur complement
+  // S = H + B^T B / dc (kkt_schur.h with dc = last_dual_reg; the KktSolver's own Schur path uses a
+  // far smaller dc, so GMRES preconditioned by it converges slowly on this matrix). Returns false
+  // when S is not positive definite (the regularized step model is not convex: inertia test failed).
+  // k: the unregularized KKT matrix of the same iterate (its dual block is ignored).
+  std::unique_ptr<rsp_detail::KktSchurSpd> dual_schur;
+  auto solve_dual = [&](const core::SparseMatrix& k, const VectorXd& b, VectorXd& d) {
+    if (!dual_schur) dual_schur = std::make_unique<rsp_detail::KktSchurSpd>(n, core::SparseOrdering::nesdis);
+    try {
+      dual_schur->factorize(k, last_dual_reg, 0.0);
+    } catch (const Error&) {
+      return false;
+    }
+    d = dual_schur->apply(b);
+    const VectorXd r = b - k_dual * d;  // one refinement step against the regularized matrix
+    d += dual_schur->apply(r);
+    return d.allFinite();
+  };
   auto solve_kkt = [&](const core::SparseMatrix& k, const VectorXd& b, int iteration) {
     return kkt_solver.solve(kkt, k, b, "Newton iteration " + std::to_string(iteration) + " (" + residual_summary(cur) + ")");
   };
@@ -238,6 +283,11 @@ RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& 
   int switch_iteration = 0;
   std::string switch_reason;
   int slow_steps = 0;
+  // |dx|_inf of the authors'-rule Newton step of each iteration (-1: none): the early restart
+  // (RspOptions::early_restart) looks for steps that blow up while the rule stalls.
+  std::vector<double> plain_step_norm;
+  int blowup_iteration = 0;  // iteration the early-restart pattern was seen (0 = not seen)
+  std::string blowup_note;
   // Inertia fallback state (RspOptions::inertia_fallback): engaged once the merit steps stall too.
   bool inertia_mode = false;
   int merit_slow = 0;
@@ -281,13 +331,20 @@ RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& 
     bool corrected = false;  // this iteration's Newton step failed the inertia test
     int plain_inertia = -1;  // inertia of the plain Newton step (free from the Schur path; -1 not tested)
     if (!merit_mode) {
-      const core::SparseMatrix& k = kkt.assemble(cur);
+      const core::SparseMatrix& k0 = kkt.assemble(cur);
+      const core::SparseMatrix& k = regularize(k0);
+      const bool dual = &k != &k0;
       VectorXd d;
       if (!options.inertia_correction) {
-        d = solve_kkt(k, kkt.rhs(cur), it + 1);
-        plain_inertia = kkt_solver.last_inertia();
+        if (dual && solve_dual(k0, kkt.rhs(cur), d)) {
+          plain_inertia = 1;
+        } else {
+          d = solve_kkt(k, kkt.rhs(cur), it + 1);
+          plain_inertia = kkt_solver.last_inertia();
+        }
         if (plain_inertia != 1) ++sol.newton_steps_not_passing_inertia;
-      } else if (!kkt_solver.solve_if_convex(kkt, k, kkt.rhs(cur), d, kkt_context(it + 1))) {
+      } else if (!(dual ? solve_dual(k0, kkt.rhs(cur), d)
+                        : kkt_solver.solve_if_convex(kkt, k, kkt.rhs(cur), d, kkt_context(it + 1)))) {
         // Inertia test failed (issue 8): H is not positive definite on ker [J; A], so the Newton step
         // may head for a saddle and, as the iterate moves, the KKT matrix turns singular (M9: steps
         // grew 30x per iteration at a fixed point). Fallback: the plain step is still taken when the
@@ -312,6 +369,8 @@ RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& 
       } else {
         plain_inertia = 1;
       }
+      plain_step_norm.resize(it + 1, -1.0);
+      plain_step_norm[it] = max_abs(d.head(n));
       bool collapsed = false;
       if (!corrected) {
       if (options.verbose) describe_step(d);
@@ -355,6 +414,25 @@ RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& 
       }
       slow_steps = !collapsed && t < options.stall_step ? slow_steps + 1 : 0;
       }
+      if (allow_early_restart && blowup_iteration == 0 && (collapsed || slow_steps >= options.stall_iterations)) {
+        // Early restart (RspOptions::early_restart): the rule stalls because the Newton step grows
+        // geometrically at a fixed point (M4: |dtheta| 0.21, 1.2, 8.6, 71 at iterations 10-13; M8 0.72,
+        // 3.3, 14, 64; mambo_S1_evocube): nearly dependent linearized rows. The merit fallback still
+        // runs (S25 converges 13 merit steps after such a stall), but with a third of the no-progress
+        // window, so a hopeless first attempt hands over to the restart early (M4: 30+ merit iterations
+        // to the no-progress stop otherwise; M8 about 10 s CPU per merit iteration).
+        const int w = std::max(options.stall_iterations, 1);
+        const double then = it >= w ? plain_step_norm[it - w] : -1.0;
+        if (then > 0 && plain_step_norm[it] >= std::pow(3.0, w) * then) {
+          blowup_iteration = it + 1;
+          std::ostringstream os;
+          os.precision(3);
+          os << "the Newton steps blew up while the authors' rule stalled at iteration " << it + 1 << " (|dx|_inf "
+             << std::scientific << then << " -> " << plain_step_norm[it] << " in " << w << " iterations)";
+          blowup_note = os.str();
+          if (options.verbose) std::fprintf(stderr, "rsp: %s: shortened no-progress window\n", blowup_note.c_str());
+        }
+      }
       if (options.merit_fallback && (collapsed || slow_steps >= options.stall_iterations)) {
         merit_mode = true;
         switch_iteration = it + 1;
@@ -386,11 +464,13 @@ RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& 
         auto k_merit = [&]() -> const core::SparseMatrix& { return kkt.assemble(cur, extra); };
         while (true) {
           const core::SparseMatrix& k = kkt.assemble(cur, extra);
+          const core::SparseMatrix& kr = regularize(k);
+          const bool dual = &kr != &k;
           bool ok = true;
           if (tested && extra <= extra_max) {
-            ok = kkt_solver.solve_if_convex(kkt, k, kkt.rhs(cur), d, kkt_context(it + 1));
-          } else {
-            d = solve_kkt(k, kkt.rhs(cur), it + 1);
+            ok = dual ? solve_dual(k, kkt.rhs(cur), d) : kkt_solver.solve_if_convex(kkt, kr, kkt.rhs(cur), d, kkt_context(it + 1));
+          } else if (!(dual && solve_dual(k, kkt.rhs(cur), d))) {
+            d = solve_kkt(kr, kkt.rhs(cur), it + 1);
           }
           if (ok && kkt.curvature(k, d) >= kappa * kkt.mass_norm2(d)) break;
           extra = extra == 0.0 ? extra_min : 8.0 * extra;
@@ -427,7 +507,10 @@ RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& 
             // t ~ 1e-3 with max|G| growing). Pull x + dx back towards G = 0 with the same KKT matrix.
             VectorXd rc(kkt.size());
             rc << VectorXd::Zero(n), -trial.g_res, -trial.a_res;
-            const VectorXd dc = solve_kkt(k_merit(), rc, it + 1);
+            const core::SparseMatrix& km = k_merit();
+            const core::SparseMatrix& kmr = regularize(km);
+            VectorXd dc;
+            if (!(&kmr != &km && solve_dual(km, rc, dc))) dc = solve_kkt(kmr, rc, it + 1);
             soc.x = trial.x + dc.head(n);
             soc.lambda = trial.lambda;
             kkt.evaluate(soc);
@@ -519,14 +602,16 @@ RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& 
         std::fprintf(stderr, "rsp: merit line search made no progress for %d iterations: its steps must pass the inertia "
                      "test from iteration %d on\n", std::max(window / 3, 1), it + 2);
     }
-    const bool last_resort = restart_attempt || !options.merit_fallback ||
+    const bool last_resort = restart_attempt || !options.merit_fallback || blowup_iteration > 0 ||
                              (merit_mode && (!options.inertia_fallback || inertia_mode));
-    if (last_resort && no_progress(window)) {
+    const int stop_window = blowup_iteration > 0 ? std::max(window / 3, 1) : window;
+    if (last_resort && no_progress(stop_window)) {
       std::ostringstream os;
       os.precision(3);
       os << "rsp: no progress: the KKT residual ||r||_2 stayed at " << std::scientific << recent << " over the last "
-         << window << " Newton iterations (best before: " << before << "; no fallback left to engage), stopped at iteration "
-         << it + 1 << " (" << residual_summary(cur) << ")";
+         << stop_window << " Newton iterations (best before: " << before << "; "
+         << (blowup_iteration > 0 ? blowup_note + ": early restart" : std::string("no fallback left to engage"))
+         << "), stopped at iteration " << it + 1 << " (" << residual_summary(cur) << ")";
       ++it;  // this iteration's step was taken
       throw Error(ErrorCode::stage_failed, os.str());
     }
@@ -629,9 +714,12 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   const bool may_restart = options.inertia_restart && !options.inertia_correction;
   RspOptions first = options;
   if (may_restart) first.throw_on_failure = false;
-  RspSolution sol = solve_attempt(topo, geom, field, edge_constrained, first, targets, initial_guess, false);
+  RspSolution sol = solve_attempt(topo, geom, field, edge_constrained, first, targets, initial_guess, false,
+                                  may_restart && options.early_restart);
   if (sol.converged || !may_restart) return sol;
-  if (sol.newton_steps_not_passing_inertia == 0) {
+  const double restart_tau = options.restart_dual_regularization > 0 ? options.restart_dual_regularization
+                                                                      : options.dual_regularization;
+  if (sol.newton_steps_not_passing_inertia == 0 && !(options.restart_dual_regularization > 0)) {
     // Every Newton step of the authors' rule passed the inertia test, and the merit steps do not
     // depend on inertia_correction: the restart would repeat the same steps (M4, mambo_S1_evocube).
     sol.globalization += "; no inertia-corrected restart: every Newton step passed the inertia test, so it "
@@ -643,8 +731,9 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
                  " Newton iterations: restarting from the initial x with inertia_correction (" + sol.failure + ")");
   RspOptions second = options;
   second.inertia_correction = true;
+  second.dual_regularization = restart_tau;
   second.throw_on_failure = false;
-  RspSolution again = solve_attempt(topo, geom, field, edge_constrained, second, targets, initial_guess, true);
+  RspSolution again = solve_attempt(topo, geom, field, edge_constrained, second, targets, initial_guess, true, false);
   again.attempts = 2;
   again.first_attempt_iterations = sol.iterations;
   again.first_attempt_seconds = sol.seconds;
@@ -652,9 +741,12 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   again.seconds += sol.seconds;
   again.lu_fallbacks += sol.lu_fallbacks;
   again.newton_steps_not_passing_inertia = sol.newton_steps_not_passing_inertia;  // attempt 1's (the reason to restart)
+  std::ostringstream tau;
+  tau.precision(2);
+  if (restart_tau > 0) tau << ", dual regularization " << std::scientific << restart_tau;
   again.globalization = "inertia-corrected restart " + std::string(again.converged ? "converged" : "failed") +
-                        " (attempt 2; attempt 1 with the default steps failed after " + std::to_string(sol.iterations) +
-                        " iterations, " + sol.globalization + "): " + again.globalization;
+                        " (attempt 2" + tau.str() + "; attempt 1 with the default steps failed after " +
+                        std::to_string(sol.iterations) + " iterations, " + sol.globalization + "): " + again.globalization;
   if (!again.converged) {
     again.failure = "rsp: both attempts failed; attempt 1 (default steps): " + sol.failure +
                     "; attempt 2 (restart with inertia_correction): " + again.failure;
