@@ -15,6 +15,9 @@
 //   --parity-class N: quantize.parity_repair_max_class = N;
 //   --session5: the session-5 behaviour (options added in session 6 off: parity_repair_translations,
 //   retry_locked_cone_faces; max_seconds = 0); --max-seconds S: quantize.max_seconds = S;
+//   --session6: the session-6 behaviour (options added in session 7 off: retry_near_cone_max_faces = 0,
+//   parity_first_retries = 0, pin_cone_feature_offsets = false); --no-pin: pin_cone_feature_offsets = false;
+//   --near-cone N: quantize.retry_near_cone_max_faces = N;
 //   --no-guard: untangle without the angle-sum guard (quantize.untangle_angle_guard = false);
 //   --run-all: also run rsp on the meshes where it is known not to converge yet (otherwise their
 //   rows say "rsp failed" without running it). A stage that throws is reported in its row.
@@ -68,6 +71,9 @@ int g_max_steps = -1;  // QuantizeOptions::max_scale_steps when >= 0
 std::vector<double> g_targets = {1000, 4000, 16000};
 std::vector<std::pair<std::string, std::string>> g_sets;
 double g_max_seconds = -1.0;  // --max-seconds S: quantize.max_seconds
+bool g_old6 = false;  // --session6: the session-6 defaults of the options added in session 7
+int g_near_cone = -1;
+bool g_no_pin = false;  // --no-pin: quantize.pin_cone_feature_offsets = false  // --near-cone N: quantize.retry_near_cone_max_faces = N
 bool g_old = false;  // --session5: the session-5 defaults of the options added in session 6
 int g_parity_class = -2;  // --parity-class N: QuantizeOptions::parity_repair_max_class (3: also translations)  // --set KEY=VALUE (quantize option table)
 
@@ -188,6 +194,9 @@ void census(const std::string& path) {
       if (g_parity_class >= -1) opt.parity_repair_max_class = g_parity_class;
       if (g_old) opt.parity_repair_translations = false, opt.retry_locked_cone_faces = false, opt.max_seconds = 0.0;
       if (g_max_seconds >= 0.0) opt.max_seconds = g_max_seconds;
+      if (g_old6) opt.retry_near_cone_max_faces = 0, opt.parity_first_retries = 0, opt.pin_cone_feature_offsets = false;
+      if (g_no_pin) opt.pin_cone_feature_offsets = false;
+      if (g_near_cone >= 0) opt.retry_near_cone_max_faces = g_near_cone;
       const auto t0 = Clock::now();
       const std::clock_t c0 = std::clock();
       auto cpu = [&]() { return double(std::clock() - c0) / CLOCKS_PER_SEC; };
@@ -243,6 +252,12 @@ int main(int argc, char** argv) {
       g_sets.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
     } else if (a == "--max-seconds" && i + 1 < argc) {
       g_max_seconds = std::stod(argv[++i]);
+    } else if (a == "--no-pin") {
+      g_no_pin = true;
+    } else if (a == "--session6") {
+      g_old6 = true;
+    } else if (a == "--near-cone" && i + 1 < argc) {
+      g_near_cone = std::stoi(argv[++i]);
     } else if (a == "--session5") {
       g_old = true;
     } else if (a == "--parity-class" && i + 1 < argc) {

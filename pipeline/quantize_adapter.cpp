@@ -66,6 +66,29 @@ const OptionTable<QuantizeOptions>& quantize_options_table() {
           .boolean("retry_locked_cone_faces", &QuantizeOptions::retry_locked_cone_faces,
                    "A face left non-positive with all corners fixed by the integers and a cone corner (a cone "
                    "rounded onto a nearby feature line) joins the cone separation retries at the same scale.")
+          .integer<int>("retry_near_cone_max_faces", &QuantizeOptions::retry_near_cone_max_faces,
+                        "When at most this many faces stay non-positive, the cone coordinates near them whose "
+                        "rounding was uncertain are retried on their other neighbouring integer at the same scale "
+                        "(lion at 4000 quads); 0: off.",
+                        Range::at_least(0))
+          .integer<int>("retry_near_cone_rings", &QuantizeOptions::retry_near_cone_rings,
+                        "Near-cone retry: cones on faces within this many edge-neighbour rings of the "
+                        "non-positive faces.",
+                        Range::between(0, 64))
+          .number("retry_near_cone_min_residue", &QuantizeOptions::retry_near_cone_min_residue,
+                  "Near-cone retry: only cone coordinates rounded by at least this much (uv units).",
+                  Range::between(0.0, 0.5))
+          .integer<int>("parity_first_retries", &QuantizeOptions::parity_first_retries,
+                        "Same-scale retries after a parity conflict, each rounding the integers of the conflicts so "
+                        "far before all others (M2 at 1000, S26 at 16000 quads); 0: off.",
+                        Range::between(0, 64))
+          .boolean("pin_cone_feature_offsets", &QuantizeOptions::pin_cone_feature_offsets,
+                   "Retry of a failed scale: a cone off the features whose face's opposite edge is a feature line "
+                   "closer than pin_cone_feature_max_distance is tied to that line's value +-1 on its side (M9 at "
+                   "4000 quads: the cone was rounded onto the line).")
+          .number("pin_cone_feature_max_distance", &QuantizeOptions::pin_cone_feature_max_distance,
+                  "Pinned retry: largest cone-to-feature-line distance (uv units) that pins.",
+                  Range::greater_than(0.0))
           .number("max_seconds", &QuantizeOptions::max_seconds,
                   "Time budget of the stage in process CPU seconds: no new attempt, batch or scale step starts "
                   "after it and the stage fails with a 'time budget exceeded' error; 0: no limit.",
@@ -144,7 +167,7 @@ void register_quantize_stage(StageRegistry& registry) {
   registry.add_codec(quantize_artifact_codec());
   StageDef s;
   s.name = "quantize";
-  s.version = 5;  // 2: angle guard, cone separation, feature order, 2^(1/4) steps; 3: collinear faces
+  s.version = 6;  // 6: near-cone, parity-first and pinned retries; 2: angle guard, cone separation, feature order, 2^(1/4) steps; 3: collinear faces
                   // accepted, repair untangler without the global pass; 4: local repair of a rounding,
                   // parity watch of cut translations; 5: parity repair of cut translations, retries of
                   // cone-locked faces, CPU time budget

@@ -241,11 +241,15 @@ struct AttemptResult {
   int local_repair_moves = 0;            // integer rows moved by the local repair
   int non_positive_before_local_repair = -1;
   std::vector<int> collapsed_cone_ints;  // see the cone separation retry in quantize_seamless_map
+  std::set<int> parity_first;            // integers of a parity conflict (the value left open and the
+                                         // ones it forced off the integers): rounded first in a retry
 };
 
 // second_choice: integer functionals rounded to their second-nearest integer (cone separation retry).
+// first: integer functionals rounded before every class (parity conflict retry: backtracking over
+// the batches that fixed their holonomy to a half integer).
 AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt,
-                      const std::set<int>& second_choice = {}) {
+                      const std::set<int>& second_choice = {}, const std::set<int>& first = {}) {
   AttemptResult res;
   const auto& topo = p.topo;
   const auto& ch = p.charts;
@@ -377,6 +381,44 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
   };
 
   solve();
+  // Cone-feature offsets (issue 5, M6 / S9 / M9 4k: a -1/4 cone 0.2-0.6 units off a feature line it
+  // shares a face with is rounded onto the line, sometimes through a translation, and the face
+  // degenerates): pin the cone's coordinate across the line to the line's value +-1 (the side of the
+  // continuous map) in that face's chart, before any rounding. Integer differences keep the map an IGM.
+  std::vector<std::pair<std::vector<Term>, double>> pins;
+  if (opt.pin_cone_feature_offsets) {
+    std::vector<char> vfeature(topo.num_vertices(), 0);
+    for (int e = 0; e < ne; ++e)
+      if (p.feature_axis[e] >= 0) vfeature[topo.from(topo.edge_h0(e))] = vfeature[topo.to(topo.edge_h0(e))] = 1;
+    std::set<std::pair<int, int>> seen;
+    for (int f = 0; f < topo.num_faces(); ++f)
+      for (int c = 0; c < 3; ++c) {
+        const int hc = 3 * f + c, v = topo.from(hc);
+        if (cone_ints[v][0] < 0 || vfeature[v]) continue;
+        const int h = 3 * f + (c + 1) % 3;  // the edge opposite the cone
+        if (p.feature_axis[topo.edge(h)] < 0) continue;
+        const Vector2d d = x.segment<2>(2 * dv[HalfedgeMesh::next(h)]) - x.segment<2>(2 * dv[h]);
+        const int k = std::abs(d.x()) <= std::abs(d.y()) ? 0 : 1;
+        const double diff = x[var(dv[hc], k)] - x[var(dv[h], k)];
+        if (!(std::abs(diff) < opt.pin_cone_feature_max_distance) || std::abs(diff) < 1e-9) continue;
+        if (!seen.insert({var(dv[hc], k), var(dv[h], k)}).second) continue;
+        std::vector<Term> terms = {{var(dv[hc], k), 1.0}, {var(dv[h], k), -1.0}};
+        const double val = diff > 0 ? 1.0 : -1.0;
+        const VariableReducer keep = red;
+        if (red.add_equality(terms, val, -1).status == core::RowStatus::inconsistent) {
+          red = keep;
+          continue;
+        }
+        pins.push_back({terms, val});
+      }
+    if (pins.empty()) {  // the same rounding as without the pins (the caller's retry is pointless)
+      res.outcome = "no cone-feature pins";
+      return res;
+    }
+    core::log_info("quantize: scale " + std::to_string(scale) + ": " + std::to_string(pins.size()) +
+                   " cone(s) pinned one unit off the feature line of their face");
+    solve();
+  }
   // Order of integer-constrained coordinates (strip separation, the validity the integer edge vectors
   // of 3.5 give by construction): two cone / feature corners a few faces apart in one chart whose
   // coordinate k differs in the continuous map must keep the sign of the difference and stay at
@@ -490,6 +532,7 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
       double c = 0.0;
       if (reduced(ints[i], &c).empty()) {
         if (std::abs(c - std::round(c)) > opt.integer_tolerance) {
+          res.parity_first.insert(i);
           std::ostringstream os;
           const char* kinds[4] = {"cone coordinate", "cut-node coordinate", "feature iso-value", "cut translation"};
           os << "integer conflict: a " << kinds[ints[i].priority_class]
@@ -502,11 +545,12 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
       open.push_back(i);
     }
     if (open.empty()) break;
+    auto rank = [&](int i) { return first.count(i) ? -1 : ints[i].priority_class; };
     int cls = 4;
-    for (const int i : open) cls = std::min(cls, ints[i].priority_class);
+    for (const int i : open) cls = std::min(cls, rank(i));
     std::vector<std::pair<double, int>> cand;
     for (const int i : open)
-      if (ints[i].priority_class == cls) {
+      if (rank(i) == cls) {
         const double v = value(ints[i]);
         cand.push_back({std::abs(v - std::round(v)), i});
       }
@@ -525,11 +569,12 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
         if (ints[j].priority_class <= (opt.parity_watch_translations ? 3 : std::max(2, cls))) watch.push_back(j);
     }
     std::vector<char> now_determined;
+    std::set<int> forced_ids;  // integers the tried values forced off the integers (parity retry)
     bool order_active = true;  // off for a value none of whose neighbours keeps the order (then it
                                // is rounded as without the rule; the attempt may still fail later)
     auto forced_off_integer = [&]() {
       if (order_active && order_violated(false)) return true;
-      if (cls == 0 && opt.separate_adjacent_cones)
+      if (cls <= 0 && opt.separate_adjacent_cones)
         for (const auto& [da, db] : cone_edges) {  // two adjacent cones fixed onto one grid point
           bool same = true;
           for (int k = 0; k < 2 && same; ++k) {
@@ -550,6 +595,7 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
           std::ostringstream os;
           os << "parity: " << kinds[ints[watch[w]].priority_class] << " " << watch[w] << " forced to " << c;
           reject_why = os.str();
+          forced_ids.insert(watch[w]);
           return true;
         }
         now_determined[w] = 1;
@@ -618,6 +664,11 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
           }
         }
         order_active = true;
+        if (!ok && !forced_ids.empty()) {
+          res.parity_first.insert(cand[k].second);
+          res.parity_first.insert(forced_ids.begin(), forced_ids.end());
+        }
+        forced_ids.clear();
         if (!ok) {
           std::ostringstream os;
           os << "quantize: scale " << scale << ": integer " << cand[k].second << " (class " << f.priority_class
@@ -667,7 +718,10 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     res.non_positive_before_local_repair = static_cast<int>(bad.size());
     LocalRepairProblem lp;
     lp.num_variables = n;
-    lp.add_map_constraints = [&p](VariableReducer& r) { add_map_constraints(p, r); };
+    lp.add_map_constraints = [&p, &pins](VariableReducer& r) {
+      add_map_constraints(p, r);
+      for (const auto& [terms, val] : pins) r.add_equality(terms, val, -1);
+    };
     for (const auto& [id, val] : rows_committed) {
       lp.rows.push_back(ints[id].terms);
       lp.values.push_back(val);
@@ -698,6 +752,7 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     if (lr.changed) {
       VariableReducer base(n);
       add_map_constraints(p, base);
+      for (const auto& [terms, val] : pins) base.add_equality(terms, val, -1);
       const VariableReducer before = red;
       const Eigen::VectorXd x_before = x, y_before = y, x0_before = x0;
       const core::SparseMatrix t_before = t;
@@ -869,6 +924,64 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
       core::log_info("quantize: face " + std::to_string(f) + " at cone " + std::to_string(cone) + " (" +
                      std::to_string(p.map->vertex_index_quarters[cone]) + "/4) is locked by the integers");
       res.collapsed_cone_ints.push_back(pick);
+    }
+  }
+  // Cones next to the faces left non-positive (issue 5, M6 / S9 4k: after the locked-face retry moved a
+  // cone off a feature line, two faces flip at other cones rounded 0.4-0.5 units): when only a few
+  // faces are left, the uncertain coordinates (residue >= retry_near_cone_min_residue) of the cones on
+  // the faces and their edge neighbours join the retry, the most uncertain first.
+  if (!res.validity.valid && opt.retry_near_cone_max_faces > 0) {
+    std::vector<int> still = non_positive();
+    {  // faces at vertices whose uv angle sum is off the cone index (camelhead 4k: 0 flips, a 2 pi
+       // winding moved from a -1/4 cone to its neighbour)
+      std::vector<double> sum(topo.num_vertices(), 0.0);
+      for (int f = 0; f < topo.num_faces(); ++f)
+        for (int c = 0; c < 3; ++c) {
+          const Vector2d p0 = x.segment<2>(2 * dv[3 * f + c]);
+          const Vector2d e1 = x.segment<2>(2 * dv[3 * f + (c + 1) % 3]) - p0;
+          const Vector2d e2 = x.segment<2>(2 * dv[3 * f + (c + 2) % 3]) - p0;
+          sum[topo.from(3 * f + c)] += std::atan2(e1.x() * e2.y() - e1.y() * e2.x(), e1.dot(e2));
+        }
+      for (int v = 0; v < topo.num_vertices(); ++v) {
+        if (topo.is_isolated_vertex(v)) continue;
+        const double expect = ((topo.is_boundary_vertex(v) ? 2 : 4) - p.map->vertex_index_quarters[v]) * M_PI / 2;
+        if (std::abs(sum[v] - expect) > 0.25 * M_PI)
+          for (const int c : topo.vertex_corners(v)) still.push_back(HalfedgeMesh::face(c));
+      }
+    }
+    if (!still.empty() && static_cast<int>(still.size()) <= 4 * opt.retry_near_cone_max_faces) {
+      std::set<int> pushed(res.collapsed_cone_ints.begin(), res.collapsed_cone_ints.end());
+      std::vector<std::pair<double, int>> near;
+      std::set<int> faces(still.begin(), still.end());
+      std::vector<int> front(faces.begin(), faces.end()), nx;
+      for (int ring = 0; ring < opt.retry_near_cone_rings; ++ring) {  // edge-neighbour rings
+        nx.clear();
+        for (const int f : front)
+          for (int c = 0; c < 3; ++c) {
+            const int tw = topo.twin(3 * f + c);
+            if (tw >= 0 && faces.insert(HalfedgeMesh::face(tw)).second) nx.push_back(HalfedgeMesh::face(tw));
+          }
+        front.swap(nx);
+      }
+      std::set<int> cones;
+      for (const int g : faces)
+        for (int c = 0; c < 3; ++c)
+          if (cone_ints[topo.from(3 * g + c)][0] >= 0) cones.insert(topo.from(3 * g + c));
+      for (const int v : cones)
+        for (int k = 0; k < 2; ++k) {
+          const int id = cone_ints[v][k];
+          if (second_choice.count(id) || pushed.count(id) || rounding_residue[id] < opt.retry_near_cone_min_residue)
+            continue;
+          near.push_back({-rounding_residue[id], id});
+        }
+      std::sort(near.begin(), near.end());
+      for (size_t i = 0; i < near.size() && i < 4; ++i) {
+        pushed.insert(near[i].second);
+        res.collapsed_cone_ints.push_back(near[i].second);
+      }
+      if (!near.empty())
+        core::log_info("quantize: " + std::to_string(still.size()) + " face(s) left non-positive next to " +
+                       std::to_string(std::min<size_t>(4, near.size())) + " uncertain cone coordinate(s)");
     }
   }
   // Why the attempt failed, for the report (issue 5): the cones near the faces left non-positive,
@@ -1071,68 +1184,98 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
     const auto ta = std::chrono::steady_clock::now();
     // Plain attempts first; the local repair reruns a failed one (a repaired rounding can be harder
     // for the untangler than the plain one: M2 1k step 1 untangles 7 -> 0 plain, 7 -> 1 -> 1 repaired).
-    QuantizeOptions plain = opt;
-    plain.local_repair = false;
-    QuantizeOptions ar_opt = plain;
-    std::set<int> ar_second;
-    AttemptResult ar = attempt(prob, scale, plain);
-    // Cone separation (IGM 2013, 3.2): two adjacent cones rounded onto one grid point; retry the same
-    // scale with one coordinate of one of them rounded to its other neighbouring integer.
-    // Also for faces at a cone locked by the integers (retry_locked_cone_faces).
-    auto separation_retries = [&](AttemptResult& cur, const QuantizeOptions& o, std::set<int> second_choice) {
-      for (int retry = 0; retry < opt.cone_separation_retries && !cur.valid && !cur.collapsed_cone_ints.empty();
+    // The whole same-scale chain (plain attempt, parity / separation retries, local repair), first
+    // without and then with the cone-feature pins (pin_cone_feature_offsets: M9 4k needs them, S5 / S22
+    // 4k fail with them at the first scale, so they are a retry, not the default rounding).
+    auto run_chain = [&](bool pin) {
+      QuantizeOptions plain = opt;
+      plain.local_repair = false;
+      plain.pin_cone_feature_offsets = pin;
+      QuantizeOptions ar_opt = plain;
+      std::set<int> ar_second, ar_first;
+      AttemptResult ar = attempt(prob, scale, plain);
+      // Parity conflict (M2 1k, S26 16k: a cone pair whose holonomy the earlier batches fixed to a half
+      // integer): retry the same scale with the integers of the conflict rounded before all others.
+      for (int retry = 0; retry < opt.parity_first_retries && !ar.valid && ar.outcome.rfind("integer conflict", 0) == 0 &&
+                          !ar.parity_first.empty() && !out_of_time(prob);
            ++retry) {
-        if (out_of_time(prob)) break;
-        const size_t before = second_choice.size();
-        second_choice.insert(cur.collapsed_cone_ints.begin(), cur.collapsed_cone_ints.end());
-        if (second_choice.size() == before) break;
-        core::log_info("quantize: scale " + std::to_string(scale) + ": " + std::to_string(cur.collapsed_cone_ints.size()) +
-                       " cone(s) rounded onto another cone or locked in a face; retrying with " +
-                       std::to_string(second_choice.size()) + " cone coordinate(s) on their other neighbouring integer" +
-                       (o.local_repair ? " (local repair on)" : ""));
-        AttemptResult again = attempt(prob, scale, o, second_choice);
-        core::log_info("quantize: scale " + std::to_string(scale) + " separation retry: " + again.outcome);
-        const bool better = again.valid || cur.igm.corner_uv.empty() ||
-                            (!again.igm.corner_uv.empty() &&
-                             again.validity.num_non_positive_faces < cur.validity.num_non_positive_faces);
-        const std::vector<int> next = again.collapsed_cone_ints;
-        if (better) cur = std::move(again), ar_second = second_choice;
-        cur.collapsed_cone_ints = next;  // the next retry adds the pairs the last one collapsed
+        const size_t before = ar_first.size();
+        ar_first.insert(ar.parity_first.begin(), ar.parity_first.end());
+        if (ar_first.size() == before) break;
+        core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome + "; retrying with " +
+                       std::to_string(ar_first.size()) + " integer(s) of the conflict rounded first");
+        ar = attempt(prob, scale, plain, {}, ar_first);
+        core::log_info("quantize: scale " + std::to_string(scale) + " parity-first retry: " + ar.outcome);
       }
+      // Cone separation (IGM 2013, 3.2): two adjacent cones rounded onto one grid point; retry the same
+      // scale with one coordinate of one of them rounded to its other neighbouring integer.
+      // Also for faces at a cone locked by the integers (retry_locked_cone_faces).
+      auto separation_retries = [&](AttemptResult& cur, const QuantizeOptions& o, std::set<int> second_choice) {
+        for (int retry = 0; retry < opt.cone_separation_retries && !cur.valid && !cur.collapsed_cone_ints.empty();
+             ++retry) {
+          if (out_of_time(prob)) break;
+          const size_t before = second_choice.size();
+          second_choice.insert(cur.collapsed_cone_ints.begin(), cur.collapsed_cone_ints.end());
+          if (second_choice.size() == before) break;
+          core::log_info("quantize: scale " + std::to_string(scale) + ": " + std::to_string(cur.collapsed_cone_ints.size()) +
+                         " cone(s) rounded onto another cone or locked in a face; retrying with " +
+                         std::to_string(second_choice.size()) + " cone coordinate(s) on their other neighbouring integer" +
+                         (o.local_repair ? " (local repair on)" : ""));
+          AttemptResult again = attempt(prob, scale, o, second_choice, ar_first);
+          core::log_info("quantize: scale " + std::to_string(scale) + " separation retry: " + again.outcome);
+          const bool better = again.valid || cur.igm.corner_uv.empty() ||
+                              (!again.igm.corner_uv.empty() &&
+                               again.validity.num_non_positive_faces < cur.validity.num_non_positive_faces);
+          const std::vector<int> next = again.collapsed_cone_ints;
+          if (better) cur = std::move(again), ar_second = second_choice;
+          cur.collapsed_cone_ints = next;  // the next retry adds the pairs the last one collapsed
+        }
+      };
+      separation_retries(ar, plain, {});
+      if (!ar.valid && !opt.round_cut_nodes && ar.outcome.rfind("integer conflict", 0) == 0 && !out_of_time(prob)) {
+        // Parity conflict (a cone or feature forced to a half integer by earlier roundings): retry the
+        // same scale with the cut nodes on integer points before growing the scale (3.2, 4.3).
+        core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome +
+                       "; retrying with the cut nodes rounded first");
+        QuantizeOptions retry = plain;
+        retry.round_cut_nodes = true;
+        ar = attempt(prob, scale, retry);
+        ar.outcome += " (cut nodes rounded)";
+        ar_opt = retry;
+        ar_second.clear();
+        ar_first.clear();  // integer ids differ with the cut nodes
+      }
+      if (!ar.valid && opt.local_repair && ar.non_positive_before_stiffening > 0 && !out_of_time(prob)) {
+        // Local repair (issue 5): the same rounding, then joint +-1 / +-2 moves of the integer rows
+        // around the non-positive faces (local_repair.h), then the usual untangler / stiffening.
+        QuantizeOptions lro = ar_opt;
+        lro.local_repair = true;
+        AttemptResult again = attempt(prob, scale, lro, ar_second, ar_first);
+        core::log_info("quantize: scale " + std::to_string(scale) + " local repair retry: " + again.outcome + "; " +
+                       again.untangle_log);
+        const bool better =
+            again.valid || ar.igm.corner_uv.empty() ||
+            (!again.igm.corner_uv.empty() && again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces);
+        if (!again.valid && !again.collapsed_cone_ints.empty() &&
+            (opt.retry_locked_cone_faces || opt.retry_near_cone_max_faces > 0)) {
+          // the repaired rounding left cones on other cones or locked faces: separation retries with the repair
+          const std::set<int> start = ar_second;
+          separation_retries(again, lro, start);
+        }
+        if (again.valid || better ||
+            (!again.igm.corner_uv.empty() && !ar.igm.corner_uv.empty() &&
+             again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces))
+          ar = std::move(again);
+      }
+      return ar;
     };
-    separation_retries(ar, plain, {});
-    if (!ar.valid && !opt.round_cut_nodes && ar.outcome.rfind("integer conflict", 0) == 0 && !out_of_time(prob)) {
-      // Parity conflict (a cone or feature forced to a half integer by earlier roundings): retry the
-      // same scale with the cut nodes on integer points before growing the scale (3.2, 4.3).
+    AttemptResult ar = run_chain(false);
+    if (!ar.valid && opt.pin_cone_feature_offsets && !out_of_time(prob)) {
       core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome +
-                     "; retrying with the cut nodes rounded first");
-      QuantizeOptions retry = plain;
-      retry.round_cut_nodes = true;
-      ar = attempt(prob, scale, retry);
-      ar.outcome += " (cut nodes rounded)";
-      ar_opt = retry;
-      ar_second.clear();
-    }
-    if (!ar.valid && opt.local_repair && ar.non_positive_before_stiffening > 0 && !out_of_time(prob)) {
-      // Local repair (issue 5): the same rounding, then joint +-1 / +-2 moves of the integer rows
-      // around the non-positive faces (local_repair.h), then the usual untangler / stiffening.
-      QuantizeOptions lro = ar_opt;
-      lro.local_repair = true;
-      AttemptResult again = attempt(prob, scale, lro, ar_second);
-      core::log_info("quantize: scale " + std::to_string(scale) + " local repair retry: " + again.outcome + "; " +
-                     again.untangle_log);
-      const bool better =
-          again.valid || ar.igm.corner_uv.empty() ||
-          (!again.igm.corner_uv.empty() && again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces);
-      if (!again.valid && !again.collapsed_cone_ints.empty() && opt.retry_locked_cone_faces) {
-        // the repaired rounding left cones on other cones or locked faces: separation retries with the repair
-        const std::set<int> start = ar_second;
-        separation_retries(again, lro, start);
-      }
-      if (again.valid || better ||
-          (!again.igm.corner_uv.empty() && !ar.igm.corner_uv.empty() &&
-           again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces))
-        ar = std::move(again);
+                     "; retrying with the cones pinned one unit off their faces' feature lines");
+      AttemptResult pinned = run_chain(true);
+      core::log_info("quantize: scale " + std::to_string(scale) + " pinned retry: " + pinned.outcome);
+      if (pinned.valid) ar = std::move(pinned);
     }
     QuantizeAttempt qa;
     qa.scale = scale;

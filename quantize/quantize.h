@@ -55,6 +55,21 @@ struct QuantizeOptions {
                                         // that has a cone corner (S26 / M6 4k: a -1/4 cone 0.4-0.6 off a
                                         // feature line rounded onto it) joins the cone separation retries:
                                         // one coordinate of the cone on its other neighbouring integer
+  int retry_near_cone_max_faces = 6;  // when at most this many faces stay non-positive, the cone coordinates
+                                      // within retry_near_cone_rings of them rounded with a residue >=
+                                      // retry_near_cone_min_residue join the same-scale retries (their
+                                      // other neighbouring integer; M6 / S9 4k); 0: off
+  int retry_near_cone_rings = 3;  // ... cones on faces within this many edge-neighbour rings of them (M6:
+                                  // the cones 2-3 rings from two flipped faces at a feature line)
+  double retry_near_cone_min_residue = 0.2;  // ... (lion 4k: a -1/4 cone rounded 0.2-0.3 onto two free points)
+  int parity_first_retries = 3;  // same-scale retries after a parity conflict, each with the integers of
+                                 // the conflicts so far rounded before every class (backtracking over
+                                 // batches; M2 1k, S26 16k); 0: off
+  bool pin_cone_feature_offsets = true;  // retry of a failed scale: a cone (not on a feature) whose face's opposite
+                                         // edge is a feature edge less than pin_cone_feature_max_distance
+                                         // units away gets its coordinate across the line tied to the
+                                         // line's value +-1 (M6 / S9 / M9 4k: the cone was rounded onto it)
+  double pin_cone_feature_max_distance = 1.0;
   bool keep_feature_order = true;  // while rounding cones / cut nodes / features (with the parity repair):
                                    // cone / feature corners near each other (feature_order_rings, one
                                    // chart, < 2.5 units apart) keep their continuous order once fixed,
