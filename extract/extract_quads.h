@@ -55,7 +55,8 @@ struct ExtractOptions {
                                        // relax_collapsed_threshold afterwards (collapsed cells at cones)
                                        // are opened by relaxing all movable vertices within a few rings
                                        // together on the surface (extract/relax_collapsed.h)
-  double relax_collapsed_threshold = 0.05;  // scaled Jacobian below which a quad seeds the relaxation
+  double relax_collapsed_threshold = 0.174;  // scaled Jacobian below which a quad seeds the relaxation
+                                       // (sin 10 deg: a planar quad with a corner outside (10, 170) deg)
   std::string failure_output_prefix;   // if set and the stage fails: writes <prefix>_partial.obj
                                        // (the accepted quads over all grid vertices; rejected faces
                                        // and holes are listed in the report) and <prefix>_report.txt

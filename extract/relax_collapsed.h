@@ -18,10 +18,18 @@
 //    stays valid). The angle term does not penalize aspect: cells the map squeezes into a narrow
 //    face (M6: a cone in a strip of the model 1.6 units high, edge length 2.3) stay squeezed
 //    rectangles instead of trading right angles for aspect as MIPS alone does.
-// Region sizes 1..max_rings rings are tried from the same start; the result kept has the fewest
-// inverted quads, then (all valid) the smallest sum of per-quad corner-angle deviations without a
-// worse minimum scaled Jacobian (below the threshold), else the largest minimum scaled Jacobian.
-// Nothing is kept unless it beats the unrelaxed mesh by that rule.
+// Seeds whose largest regions touch form a cluster; clusters are relaxed one after the other (worst
+// first), each judged on the quads it can change. Per cluster, region sizes 1..max_rings rings are
+// tried from the same start; the result kept has the fewest inverted quads, then (all valid) the
+// smallest sum of per-quad corner-angle deviations without a minimum scaled Jacobian below
+// min(the other's, accept_floor), else the largest minimum scaled Jacobian. Nothing is kept unless
+// it beats the unrelaxed cluster by that rule; a cluster whose worst quad is at or above
+// accept_floor (seeded by a corner outside (10, 170) deg only) also keeps its minimum scaled Jacobian.
+// Two passes: 1. the quads below accept_floor together, judged on the whole mesh (as before the
+// clusters existed; cones may move); 2. the clusters of quads still below the threshold; there a
+// free vertex may not move to where the surface normal turns by 90 deg or more, and a vertex at a
+// mesh vertex (cones) only where it turns by less than 10 deg (a cone at a spike tip stays: moving
+// it doubled the cow's Hausdorff distance; the S5 cones on a flat face move).
 #pragma once
 #include <vector>
 
@@ -31,18 +39,24 @@
 namespace rsp::extract {
 
 struct RelaxOptions {
-  double threshold = 0.05;  // quads below this scaled Jacobian seed the region
+  double threshold = 0.174;  // quads below this scaled Jacobian seed the region: sin 10 deg, so every
+                            // planar quad with a corner outside (10, 170) deg (MAMBO S31 / M2 at 4k:
+                            // 176 deg) is tried; those above accept_floor in pass 2 (see above)
   int max_rings = 4;        // region sizes tried: 1..max_rings rings around the seed quads
   int max_sweeps = 40;      // Gauss-Seidel sweeps per eps level
   bool move_cones = true;   // interior irregular vertices off the feature curves move too (a cone the
                             // map puts too close to a feature curve squeezes the cells between)
+  double accept_floor = 0.05;  // a result whose worst quad stays at or above this may trade scaled
+                            // Jacobian for smaller angle deviation (see the rule above)
 };
 
 struct RelaxReport {
   int seed_quads = 0;             // quads below the threshold before
   int inverted_before = 0, inverted_after = 0;  // scaled Jacobian < 0, whole mesh
   double min_scaled_jacobian_before = 1.0, min_scaled_jacobian_after = 1.0;  // whole mesh
-  int rings = 0;                  // region size of the kept result (0: nothing kept)
+  int rings = 0;                  // largest region size kept over the clusters (0: nothing kept)
+  int clusters = 0;               // groups of seeds relaxed together (largest regions touching)
+  int clusters_relaxed = 0;       // of those, with a kept result
   int vertices_moved = 0;
   double max_displacement = 0.0;  // user units
 };

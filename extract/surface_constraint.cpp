@@ -138,6 +138,7 @@ SurfaceConstraint::SurfaceConstraint(const QuadMesh& qm, const core::Mesh& surfa
     bool is_fixed = (src >= 0 && src < nsv && corner[src]) || cd == 1 || cd >= 3;
     if (cd == 0) is_fixed = is_fixed || check.on_boundary[v] || (fix_irregular_interior && check.valence[v] != 4);
     if (cd == 2) is_fixed = is_fixed || check.valence[v] != (check.on_boundary[v] ? 3 : 4);  // corners of the curve net
+    bool on_curve = cd == 2;
     if (!is_fixed && cd == 2) {
       const Point p = to_point(qm.vertices.row(v).transpose());
       if (!trees_->seg_tree) {
@@ -146,13 +147,15 @@ SurfaceConstraint::SurfaceConstraint(const QuadMesh& qm, const core::Mesh& surfa
         const auto cp = trees_->seg_tree->closest_point_and_primitive(p);
         const double d = std::sqrt(CGAL::squared_distance(p, cp.first));
         if (d > 1e-6 * diag) {
-          is_fixed = true;  // not on an input feature curve: leave it
+          // A feature-tagged grid line continued past the end of an input curve (e.g. one trimmed at
+          // a cusp): no input curve holds the vertex, so it is a surface vertex.
+          on_curve = false;
         } else {
           vertex_curve_[v] = segment_curve[static_cast<int>(cp.second - trees_->segments.cbegin())];
         }
       }
     }
-    kind_[v] = is_fixed ? fixed : (cd == 2 ? curve : free);
+    kind_[v] = is_fixed ? fixed : (on_curve ? curve : free);
   }
 
   for (int f = 0; f < surface.num_faces(); ++f)

@@ -5,10 +5,13 @@
 // Classification of quad vertices:
 // - fixed: cones and feature corners given by the caller (via qm.vertex_source), input feature
 //   corners (feature degree != 2), irregular vertices (interior valence != 4, boundary != 3),
-//   vertices with 1 or >= 3 incident quad feature edges, curve vertices off every input curve;
+//   vertices with 1 or >= 3 incident quad feature edges;
 // - curve: exactly 2 incident quad feature edges, on an input feature curve (a chain of input
 //   feature/boundary edges between corners); projected onto that curve's polyline;
-// - free: projected to the closest point of the input surface (CGAL AABB tree).
+// - free: projected to the closest point of the input surface (CGAL AABB tree). This includes
+//   vertices with 2 quad feature edges that lie on no input curve: a feature-tagged grid line
+//   continued past the end of a curve (stage features trims curves at cusps; MAMBO S26 at 4k had
+//   its one inverted quad there because such a vertex could not move).
 #pragma once
 #include <memory>
 #include <vector>

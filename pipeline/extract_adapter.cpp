@@ -155,7 +155,7 @@ void register_extract_stage(StageRegistry& registry) {
   registry.add_codec(extract_artifact_codec());
   StageDef s;
   s.name = "extract";
-  s.version = 7;  // 7: a remeshed input's distances against the original triangles; 6: collapsed quads relaxed, folded cone cells dissolved; 5: inverted quads repaired;
+  s.version = 8;  // 8: relaxation of quads below SJ 0.174 in groups, off-curve feature vertices free; 7: a remeshed input's distances against the original triangles; 6: collapsed quads relaxed, folded cone cells dissolved; 5: inverted quads repaired;
                   // 4: fold repair, degenerate uv triangles, unbounded face walks
   s.options = &extract_options_table();
   s.inputs = {"features", "quantize", "load"};
