@@ -337,15 +337,19 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   std::vector<std::string> rsp_keys;
   for (auto it = c.stage_options("rsp").begin(); it != c.stage_options("rsp").end(); ++it) rsp_keys.push_back(it.key());
   EXPECT_EQ(rsp_keys, (std::vector<std::string>{"alignment", "boundary_mode", "chebyshev", "curvature", "distortion",
-                                                 "distortion_weight", "full_dual_step", "gradient_tolerance",
+                                                 "distortion_weight", "dual_regularization", "early_restart",
+                                                 "full_dual_step", "gradient_tolerance",
                                                  "inertia_correction", "inertia_fallback", "inertia_restart", "max_iterations",
                                                  "merit_fallback", "method", "pin_odd_cones", "prescribed_quantity",
                                                  "prescribed_value", "proximal", "regularizer", "residual_tolerance",
-                                                 "second_order_correction", "stall_iterations", "stall_step",
+                                                 "restart_dual_regularization", "second_order_correction", "stall_iterations", "stall_step",
                                                  "stall_stop_iterations", "step_expansion", "verbose"}));
   EXPECT_EQ(ro.inertia_correction, rd.inertia_correction);
   EXPECT_EQ(ro.inertia_fallback, rd.inertia_fallback);
   EXPECT_EQ(ro.inertia_restart, rd.inertia_restart);
+  EXPECT_EQ(ro.early_restart, rd.early_restart);
+  EXPECT_EQ(ro.dual_regularization, rd.dual_regularization);
+  EXPECT_EQ(ro.restart_dual_regularization, rd.restart_dual_regularization);
   EXPECT_EQ(ro.second_order_correction, rd.second_order_correction);
   EXPECT_EQ(ro.full_dual_step, rd.full_dual_step);
   EXPECT_EQ(ro.stall_stop_iterations, rd.stall_stop_iterations);
@@ -381,6 +385,12 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   EXPECT_EQ(qo.parity_repair_translations, qd.parity_repair_translations);
   EXPECT_EQ(qo.retry_locked_cone_faces, qd.retry_locked_cone_faces);
   EXPECT_EQ(qo.max_seconds, qd.max_seconds);
+  EXPECT_EQ(qo.retry_near_cone_max_faces, qd.retry_near_cone_max_faces);
+  EXPECT_EQ(qo.retry_near_cone_rings, qd.retry_near_cone_rings);
+  EXPECT_EQ(qo.retry_near_cone_min_residue, qd.retry_near_cone_min_residue);
+  EXPECT_EQ(qo.parity_first_retries, qd.parity_first_retries);
+  EXPECT_EQ(qo.pin_cone_feature_offsets, qd.pin_cone_feature_offsets);
+  EXPECT_EQ(qo.pin_cone_feature_max_distance, qd.pin_cone_feature_max_distance);
   Config e = pipeline::resolve_config(Json{{"version", 1}, {"target", {{"edge_length", 2.0}}}}, dir.path(), "t", registry);
   const auto qe = pipeline::quantize_options_for(e.stage_options("quantize"), e, 0.25);
   EXPECT_EQ(qe.target_faces, 0.0);
