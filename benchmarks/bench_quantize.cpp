@@ -39,7 +39,9 @@ const quantize::SeamlessMap* seamless_map(const std::string& rel) {
   if (!std::ifstream(path).good()) return nullptr;
   core::Mesh mesh = core::read_mesh(path);
   core::normalize_area(mesh);
-  const stages::FeatureMesh fm = stages::detect_features(mesh);
+  stages::FeaturesOptions unremeshed;  // the model's own triangles (auto remeshes M4: narrow strips)
+  unremeshed.remesh = stages::FeaturesRemesh::off;
+  const stages::FeatureMesh fm = stages::detect_features(mesh, unremeshed);
   const stages::FrameField field = stages::compute_frame_field(fm);
   const core::HalfedgeMesh topo(fm.mesh.triangles, fm.mesh.num_vertices());
   const core::Geometry geom = core::compute_geometry(fm.mesh, topo);

@@ -110,6 +110,19 @@ const OptionTable<FeaturesStageOptions>& features_options_table() {
           .number("remesh_trigger_fraction", &FeaturesOptions::remesh_trigger_fraction,
                   "remesh = auto: remesh when more than this fraction of the faces are slivers.",
                   Range::between(0.0, 1.0))
+          .integer<int>("remesh_trigger_strip_rungs", &FeaturesOptions::remesh_trigger_strip_rungs,
+                        "remesh = auto: also remesh when a run of at least this many narrow converging strip edges "
+                        "(free edges sharing triangles between two feature curves) exists (mambo_S1_evocube 5, M4 3, "
+                        "M5 3; M9 2; other MAMBO models and organic meshes 0 or 1); 0: off.",
+                        Range::at_least(0))
+          .number("remesh_trigger_strip_angle_deg", &FeaturesOptions::remesh_trigger_strip_angle_deg,
+                  "Narrow-strip trigger: a strip edge counts when the two curves meet at this angle (degrees) or "
+                  "more at its ends.",
+                  Range::between(0.0, 90.0))
+          .number("remesh_trigger_strip_gap", &FeaturesOptions::remesh_trigger_strip_gap,
+                  "Narrow-strip trigger: a strip edge counts when it is at most this many mean curve-edge lengths "
+                  "long.",
+                  Range::greater_than(0.0))
           .boolean("write_debug_obj", &O::write_debug_obj,
                    "Also store features.obj (mesh, curves as l lines, corners as p records, user units) in "
                    "the cache entry; its path is printed.");
@@ -123,7 +136,8 @@ std::string describe_features(const Json& s) {
   std::ostringstream os;
   if (s.value("remeshed", false))
     os << "remeshed " << s.value("input_faces", 0) << " -> " << s.value("remesh_faces", 0) << " faces ("
-       << std::lround(100.0 * s.value("sliver_fraction", 0.0)) << "% slivers), ";
+       << std::lround(100.0 * s.value("sliver_fraction", 0.0)) << "% slivers, trigger "
+       << s.value("remesh_trigger", std::string("?")) << "), ";
   os << s.value("sharp_edges", 0) << " sharp edges (" << s.value("sharp_edges_kept", 0) << " kept), "
      << s.value("curves", 0) << " curve(s), " << s.value("corners", 0) << " corner(s), "
      << s.value("dropped_curves", 0) << " dropped curve(s), " << s.value("splits", 0) << " split(s); "
@@ -137,7 +151,7 @@ void register_features_stage(StageRegistry& registry) {
   registry.add_codec(feature_mesh_artifact_codec());
   StageDef s;
   s.name = "features";
-  s.version = 7;  // 7: remeshed curve vertices put back onto the input curves; 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming;
+  s.version = 8;  // 8: narrow-strip remesh trigger; 7: remeshed curve vertices put back onto the input curves; 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming;
                   // 5: junction cusp trimming, refinement flip / apex options; 6: remeshing of sliver inputs
   s.options = &features_options_table();
   s.inputs = {"load"};
@@ -190,6 +204,9 @@ void register_features_stage(StageRegistry& registry) {
                    {"vertices", r.num_output_vertices},
                    {"faces", r.num_output_faces},
                    {"remeshed", r.remeshed},
+                   {"remesh_trigger", r.remesh_trigger},
+                   {"strip_longest_run", r.strip_longest_run},
+                   {"strip_converging_rungs", r.strip_converging_rungs},
                    {"sliver_fraction", r.sliver_fraction},
                    {"remesh_faces", r.num_remesh_faces},
                    {"remesh_max_distance", r.remesh_max_distance},

@@ -13,6 +13,7 @@
 #include "stages/features/feature_cusps.h"
 #include "stages/features/feature_flips.h"
 #include "stages/features/feature_refine.h"
+#include "stages/features/feature_strips.h"
 
 namespace rsp::stages {
 namespace {
@@ -119,7 +120,7 @@ namespace {
 // pass runs cusp trimming, curve dropping and the refinement on the remeshed mesh with exactly those
 // constraints (feature_remesh.h). Detection counts in the report are the first pass's (input mesh).
 FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOptions& options, double slivers,
-                                     FeaturesReport* report) {
+                                     const std::string& trigger, const StripStats& strips, FeaturesReport* report) {
   const auto t0 = std::chrono::steady_clock::now();
   FeaturesOptions first = options;
   first.remesh = FeaturesRemesh::off;
@@ -163,6 +164,9 @@ FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOpti
   rep.num_input_vertices = input.num_vertices();
   rep.num_input_faces = input.num_faces();
   rep.remeshed = true;
+  rep.remesh_trigger = trigger;
+  rep.strip_longest_run = strips.longest_run;
+  rep.strip_converging_rungs = strips.converging_rungs;
   rep.sliver_fraction = slivers;
   rep.num_remesh_faces = remeshed.mesh.num_faces();
   rep.remesh_max_distance = remeshed.max_distance;
@@ -170,8 +174,15 @@ FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOpti
   rep.remesh_seconds = remesh_seconds;
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ostringstream os;
-  os << "features: remeshed (" << 100.0 * slivers << "% of the faces have a corner below "
-     << options.remesh_trigger_angle_deg << " deg): " << input.num_faces() << " -> " << rep.num_remesh_faces
+  os << "features: remeshed (";
+  if (trigger == "narrow_strips")
+    os << "a run of " << strips.longest_run << " narrow strip edges between curves meeting at >= "
+       << options.remesh_trigger_strip_angle_deg << " deg";
+  else if (trigger == "on")
+    os << "features.remesh = on";
+  else
+    os << 100.0 * slivers << "% of the faces have a corner below " << options.remesh_trigger_angle_deg << " deg";
+  os << "): " << input.num_faces() << " -> " << rep.num_remesh_faces
      << " faces, max distance " << rep.remesh_max_distance << " of the diagonal, "
      << rep.remesh_vertices_off_curves << " curve vertices not put back on the input curves, " << remesh_seconds << " s; "
      << first_rep.num_sharp_edges << " sharp edges in " << first_rep.num_sharp_networks << " networks: kept "
@@ -221,15 +232,26 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     throw Error(ErrorCode::bad_config, "features.remesh_trigger_angle_deg must be in [0, 60]");
   if (!(options.remesh_trigger_fraction >= 0.0 && options.remesh_trigger_fraction <= 1.0))
     throw Error(ErrorCode::bad_config, "features.remesh_trigger_fraction must be in [0, 1]");
+  if (!(options.remesh_trigger_strip_rungs >= 0))
+    throw Error(ErrorCode::bad_config, "features.remesh_trigger_strip_rungs must be >= 0");
+  if (!(options.remesh_trigger_strip_angle_deg >= 0.0 && options.remesh_trigger_strip_angle_deg <= 90.0))
+    throw Error(ErrorCode::bad_config, "features.remesh_trigger_strip_angle_deg must be in [0, 90]");
+  if (!(options.remesh_trigger_strip_gap > 0.0))
+    throw Error(ErrorCode::bad_config, "features.remesh_trigger_strip_gap must be > 0");
   double slivers = 0.0;
+  // The narrow-strip trigger (auto only) is tested below, once the constraints are final.
+  bool strip_trigger = false;
   if (options.remesh != FeaturesRemesh::off && !options.use_given_sharp_edges) {
     const bool has_user = !options.user_feature_edges.empty() || !options.feature_edges_file.empty();
     if (options.remesh == FeaturesRemesh::on && has_user)
       throw Error(ErrorCode::bad_config, "features.remesh = on cannot be combined with user feature edges (their "
                                          "vertex ids refer to the input mesh); set features.remesh to off or auto");
     slivers = sliver_fraction(input, options.remesh_trigger_angle_deg);
-    if (options.remesh == FeaturesRemesh::on || (!has_user && slivers > options.remesh_trigger_fraction))
-      return detect_features_remeshed(input, options, slivers, report);
+    if (options.remesh == FeaturesRemesh::on)
+      return detect_features_remeshed(input, options, slivers, "on", StripStats{}, report);
+    if (!has_user && slivers > options.remesh_trigger_fraction)
+      return detect_features_remeshed(input, options, slivers, "slivers", StripStats{}, report);
+    strip_trigger = !has_user;
   }
   FeaturesReport rep;
   rep.num_input_vertices = input.num_vertices();
@@ -345,6 +367,16 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
         ++rep.num_dropped_edges;
       }
     if (rep.num_dropped_edges > 0) compute_feature_curves(fm, options.corner_turn_angle_deg);
+  }
+
+  if (strip_trigger) {
+    // Second auto trigger (feature_strips.h): on the constraints the refinement would get.
+    const StripStats strips = narrow_strip_stats(mesh, topo, fm.edge_constrained, options.remesh_trigger_strip_angle_deg,
+                                                 options.remesh_trigger_strip_gap);
+    rep.strip_longest_run = strips.longest_run;
+    rep.strip_converging_rungs = strips.converging_rungs;
+    if (options.remesh_trigger_strip_rungs > 0 && strips.longest_run >= options.remesh_trigger_strip_rungs)
+      return detect_features_remeshed(input, options, slivers, "narrow_strips", strips, report);
   }
 
   std::vector<Pair> constrained;

@@ -80,7 +80,8 @@ struct FeaturesOptions {
   double refine_flip_max_dihedral_deg = 1.0;
   double refine_flip_below_angle_deg = 180.0;
   // Feature-preserving isotropic remeshing before the refinement (feature_remesh.h, issue 8). auto: only
-  // when more than remesh_trigger_fraction of the faces have a corner below remesh_trigger_angle_deg
+  // when more than remesh_trigger_fraction of the faces have a corner below remesh_trigger_angle_deg, or
+  // when the narrow-strip trigger below fires (FeaturesReport::remesh_trigger says which)
   // (raw CAD tessellations: abc3 7.6%, abc5 99%, abc6 62%, abc8 8.9%, abc9 60%; every MAMBO model, spot,
   // fandisk 0%; camelhead 1.4%, cow 0.2%). The kept sharp edges (after the noise filter), the boundary and
   // the feature corners are preserved; cusp trimming, curve dropping and the refinement run on the
@@ -90,6 +91,15 @@ struct FeaturesOptions {
   int remesh_iterations = 3;               // CGAL isotropic_remeshing iterations
   double remesh_trigger_angle_deg = 5.0;
   double remesh_trigger_fraction = 0.03;
+  // Second auto trigger, narrow converging strips (feature_strips.h): remesh when, after cusp trimming and
+  // curve dropping, a run of at least remesh_trigger_strip_rungs free edges (sharing triangles) joins two
+  // curves that are no more than remesh_trigger_strip_gap mean curve-edge lengths apart and meet at
+  // remesh_trigger_strip_angle_deg or more; 0 rungs disables. Longest run measured (session 7, gap 1.6,
+  // angle 8.5): mambo_S1_evocube 5, M4 3, M5 3 (rsp fails / times out without remeshing); M9 2, S1 1,
+  // S5 1, cheburashka 2, fandisk / M1 / M2 / M6 / M8 / S7-S9 / S22-S26 / S31 / B0 / organic meshes 0.
+  int remesh_trigger_strip_rungs = 3;
+  double remesh_trigger_strip_angle_deg = 8.5;
+  double remesh_trigger_strip_gap = 1.6;
   // Internal (not a config key): the sharp edges are these vertex pairs instead of the dihedral test
   // and the noise filter (the second pass after remeshing); cap flips are skipped then.
   bool use_given_sharp_edges = false;
@@ -120,6 +130,9 @@ struct FeaturesReport {
   int num_feature_corners = 0;    // output mesh
   int num_input_vertices = 0, num_input_faces = 0;
   bool remeshed = false;           // features.remesh ran (feature_remesh.h)
+  std::string remesh_trigger;      // why: "on", "slivers", "narrow_strips"; "" when not remeshed
+  int strip_longest_run = 0;       // narrow converging strip rungs in the longest run (feature_strips.h; input mesh)
+  int strip_converging_rungs = 0;  // all narrow converging rungs (input mesh)
   double sliver_fraction = 0.0;   // input faces with a corner below remesh_trigger_angle_deg (after cap flips)
   int num_remesh_faces = 0;       // faces after remeshing, before the refinement
   double remesh_max_distance = 0; // symmetric max distance input <-> remeshed, fraction of the bbox diagonal

@@ -412,6 +412,9 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   EXPECT_EQ(fo.remesh_iterations, fd.remesh_iterations);
   EXPECT_EQ(fo.remesh_trigger_angle_deg, fd.remesh_trigger_angle_deg);
   EXPECT_EQ(fo.remesh_trigger_fraction, fd.remesh_trigger_fraction);
+  EXPECT_EQ(fo.remesh_trigger_strip_rungs, fd.remesh_trigger_strip_rungs);
+  EXPECT_EQ(fo.remesh_trigger_strip_angle_deg, fd.remesh_trigger_strip_angle_deg);
+  EXPECT_EQ(fo.remesh_trigger_strip_gap, fd.remesh_trigger_strip_gap);
 
   auto error = [&](const Json& stages_json) -> std::string {
     try {

@@ -171,7 +171,9 @@ TEST(FrameFieldWedges, MamboM4SectorsGetTheirRoundedQuarterTurns) {
   if (!std::ifstream(path)) GTEST_SKIP() << "shared mesh missing: " << path;
   core::Mesh mesh = core::read_mesh(path);
   core::normalize_area(mesh);
-  const FeatureMesh fm = detect_features(mesh);
+  FeaturesOptions unremeshed;  // the lens tips of M4's own triangulation (auto remeshes M4: narrow strips)
+  unremeshed.remesh = FeaturesRemesh::off;
+  const FeatureMesh fm = detect_features(mesh, unremeshed);
   FrameFieldOptions off, wedges_only, both;
   off.wedge_turn_angle_deg = 0.0;
   off.round_sector_turns = false;
