@@ -1,7 +1,9 @@
 // Test fixture shared by the rsp solver tests: the spherified cube with the face-axis reference
 // frame (8 cones, closed surface), small enough for many solves per test.
 #pragma once
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "core/geometry.h"
@@ -9,6 +11,7 @@
 #include "core/mesh.h"
 #include "core/mesh_generators.h"
 #include "stages/frame_field/reference_frame.h"
+#include "stages/rsp/rsp_solver.h"
 
 namespace rsp::testing {
 
@@ -39,6 +42,32 @@ inline CubeCase make_cube(int n) {
   }
   s.field = stages::build_reference_frame(s.topo, s.geom, xi, {}, 0);
   return s;
+}
+
+// Start x = [u, v, theta]: u, v and theta uniform in [-1, 1] (std::mt19937(seed)).
+inline std::vector<double> random_start(const CubeCase& s, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<double> x0(2 * s.topo.num_vertices() + s.topo.num_faces());
+  for (double& x : x0) x = unit(rng);
+  return x0;
+}
+
+// Start x = [u, v, theta]: u, v uniform in [-1, 1] (std::mt19937(seed)), theta = 0.
+inline std::vector<double> random_uv_start(const CubeCase& s, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<double> x0(2 * s.topo.num_vertices() + s.topo.num_faces(), 0.0);
+  for (int k = 0; k < 2 * s.topo.num_vertices(); ++k) x0[k] = unit(rng);
+  return x0;
+}
+
+// Max |difference| over u, v and theta of two solutions on the same mesh.
+inline double max_difference(const stages::RspSolution& a, const stages::RspSolution& b) {
+  double d = 0;
+  for (size_t i = 0; i < a.u.size(); ++i) d = std::max({d, std::abs(a.u[i] - b.u[i]), std::abs(a.v[i] - b.v[i])});
+  for (size_t f = 0; f < a.theta.size(); ++f) d = std::max(d, std::abs(a.theta[f] - b.theta[f]));
+  return d;
 }
 
 }  // namespace rsp::testing

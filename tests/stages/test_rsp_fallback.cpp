@@ -109,11 +109,7 @@ TEST(RspFallback, HopelessSolveStopsEarlyWithNoProgressError) {
   // alone (no merit fallback, so no fallback is left) from a random u, v start on the cube, where it
   // crawls at t ~ 1e-2 (||r||_2 falls by ~1% per iteration).
   const CubeCase s = make_cube(6);
-  const int nv = s.topo.num_vertices(), nf = s.topo.num_faces();
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::vector<double> x0(2 * nv + nf, 0.0);
-  for (int k = 0; k < 2 * nv; ++k) x0[k] = unit(rng);
+  const std::vector<double> x0 = rsp::testing::random_uv_start(s, 7);
   RspOptions o;
   o.merit_fallback = false;
   o.stall_stop_iterations = 5;

@@ -29,21 +29,9 @@ using stages::RspSolution;
 using rsp::testing::CubeCase;
 using rsp::testing::make_cube;
 
-// u, v and theta uniform in [-1, 1] (std::mt19937(seed)).
-std::vector<double> random_start(const CubeCase& s, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::vector<double> x0(2 * s.topo.num_vertices() + s.topo.num_faces());
-  for (double& x : x0) x = unit(rng);
-  return x0;
-}
-
-double max_difference(const RspSolution& a, const RspSolution& b) {
-  double d = 0;
-  for (size_t i = 0; i < a.u.size(); ++i) d = std::max({d, std::abs(a.u[i] - b.u[i]), std::abs(a.v[i] - b.v[i])});
-  for (size_t f = 0; f < a.theta.size(); ++f) d = std::max(d, std::abs(a.theta[f] - b.theta[f]));
-  return d;
-}
+using rsp::testing::max_difference;
+using rsp::testing::random_start;
+using rsp::testing::random_uv_start;
 
 TEST(RspRestart, FailedDefaultSolveConvergesInTheInertiaCorrectedRestart) {
   // Cube (n = 4), random start, seed 1: the default steps (merit fallback and its inertia escalation
@@ -156,11 +144,7 @@ TEST(RspRestart, NoRestartWhenEveryNewtonStepPassedTheInertiaTest) {
   // rule alone (as RspFallback.HopelessSolveStopsEarlyWithNoProgressError): every step passes the
   // test, the solve stops with "no progress", and it is not repeated.
   const CubeCase s = make_cube(6);
-  const int nv = s.topo.num_vertices(), nf = s.topo.num_faces();
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::vector<double> x0(2 * nv + nf, 0.0);
-  for (int k = 0; k < 2 * nv; ++k) x0[k] = unit(rng);
+  const std::vector<double> x0 = random_uv_start(s, 7);
   RspOptions o;
   o.merit_fallback = false;
   o.stall_stop_iterations = 5;

@@ -23,20 +23,8 @@ using stages::RspSolution;
 using rsp::testing::CubeCase;
 using rsp::testing::make_cube;
 
-std::vector<double> random_start(const CubeCase& s, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::vector<double> x0(2 * s.topo.num_vertices() + s.topo.num_faces());
-  for (double& x : x0) x = unit(rng);
-  return x0;
-}
-
-double max_difference(const RspSolution& a, const RspSolution& b) {
-  double d = 0;
-  for (size_t i = 0; i < a.u.size(); ++i) d = std::max({d, std::abs(a.u[i] - b.u[i]), std::abs(a.v[i] - b.v[i])});
-  for (size_t f = 0; f < a.theta.size(); ++f) d = std::max(d, std::abs(a.theta[f] - b.theta[f]));
-  return d;
-}
+using rsp::testing::max_difference;
+using rsp::testing::random_start;
 
 TEST(RspRobustEarlyRestart, BlownUpFirstAttemptHandsOverEarlyAndTheRestartIsUnchanged) {
   // Cube (n = 4), random start seed 4 (survey of seeds 1-12, session 7): the authors' rule stalls while
