@@ -30,36 +30,44 @@ struct QuadPatch {
   std::vector<int> cones_on_sharp_edges;   // those with an incident sharp edge
 };
 
+// One OBJ file of tests/extract/data: v, f, l (edge) and c (vertex pair) records, 0-based ids.
+struct PatchObj {
+  std::vector<Eigen::Vector3d> v;
+  std::vector<std::vector<int>> f;
+  std::vector<std::array<int, 2>> l, c;
+};
+
+inline PatchObj read_patch_obj(const std::string& file) {
+  const std::string path = std::string(RSP_SOURCE_DIR) + "/tests/extract/data/" + file;
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  PatchObj d;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream is(line);
+    std::string tag;
+    is >> tag;
+    if (tag == "v") {
+      Eigen::Vector3d x;
+      is >> x.x() >> x.y() >> x.z();
+      d.v.push_back(x);
+    } else if (tag == "f" || tag == "l" || tag == "c") {
+      std::vector<int> ids;
+      for (int k; is >> k;) ids.push_back(k - 1);
+      if (tag == "f") d.f.push_back(ids);
+      else if (tag == "l") d.l.push_back({ids[0], ids[1]});
+      else d.c.push_back({ids[0], ids[1]});
+    }
+  }
+  return d;
+}
+
 inline QuadPatch read_quad_patch(const std::string& name) {
   QuadPatch p;
-  auto read = [](const std::string& file, std::vector<Eigen::Vector3d>& v, std::vector<std::vector<int>>& f,
-                 std::vector<std::array<int, 2>>& l, std::vector<std::array<int, 2>>& c) {
-    const std::string path = std::string(RSP_SOURCE_DIR) + "/tests/extract/data/" + file;
-    std::ifstream in(path);
-    EXPECT_TRUE(in.good()) << path;
-    std::string line;
-    while (std::getline(in, line)) {
-      std::istringstream is(line);
-      std::string tag;
-      is >> tag;
-      if (tag == "v") {
-        Eigen::Vector3d x;
-        is >> x.x() >> x.y() >> x.z();
-        v.push_back(x);
-      } else if (tag == "f" || tag == "l" || tag == "c") {
-        std::vector<int> ids;
-        for (int k; is >> k;) ids.push_back(k - 1);
-        if (tag == "f") f.push_back(ids);
-        else if (tag == "l") l.push_back({ids[0], ids[1]});
-        else c.push_back({ids[0], ids[1]});
-      }
-    }
-  };
-  std::vector<Eigen::Vector3d> sv, qv;
-  std::vector<std::vector<int>> sf, qf;
-  std::vector<std::array<int, 2>> sl, ql, sc, qc;
-  read(name + "_surface.obj", sv, sf, sl, sc);
-  read(name + "_quads.obj", qv, qf, ql, qc);
+  const PatchObj so = read_patch_obj(name + "_surface.obj"), qo = read_patch_obj(name + "_quads.obj");
+  const auto &sv = so.v, &qv = qo.v;
+  const auto &sf = so.f, &qf = qo.f;
+  const auto &sl = so.l, &ql = qo.l, &qc = qo.c;
   p.surface.vertices.resize(static_cast<int>(sv.size()), 3);
   for (size_t i = 0; i < sv.size(); ++i) p.surface.vertices.row(static_cast<int>(i)) = sv[i].transpose();
   p.surface.triangles.resize(static_cast<int>(sf.size()), 3);

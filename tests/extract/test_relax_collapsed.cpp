@@ -19,6 +19,7 @@
 #include "extract/quad_metrics.h"
 #include "extract/relax_collapsed.h"
 #include "extract/untangle_quads.h"
+#include "tests/extract/patch_fixture.h"
 
 namespace rsp::testing {
 namespace {
@@ -124,37 +125,8 @@ TEST(RelaxCollapsed, NothingBelowTheThresholdMovesNothing) {
   EXPECT_EQ((qm.vertices - start.vertices).norm(), 0.0);
 }
 
-struct ObjData {
-  std::vector<Eigen::Vector3d> v;
-  std::vector<std::vector<int>> f;
-  std::vector<std::array<int, 2>> l;
-};
-ObjData read_patch(const std::string& name) {
-  const std::string path = std::string(RSP_SOURCE_DIR) + "/tests/extract/data/" + name;
-  std::ifstream in(path);
-  EXPECT_TRUE(in.good()) << path;
-  ObjData d;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream is(line);
-    std::string tag;
-    is >> tag;
-    if (tag == "v") {
-      Eigen::Vector3d p;
-      is >> p.x() >> p.y() >> p.z();
-      d.v.push_back(p);
-    } else if (tag == "f" || tag == "l") {
-      std::vector<int> ids;
-      for (int k; is >> k;) ids.push_back(k - 1);
-      if (tag == "f") d.f.push_back(ids);
-      else d.l.push_back({ids[0], ids[1]});
-    }
-  }
-  return d;
-}
-
 TEST(RelaxCollapsed, M6ConePatchOpensWithoutLeavingSurfaceOrFeatures) {
-  const ObjData sd = read_patch("m6_cone_patch_surface.obj"), qd = read_patch("m6_cone_patch_quads.obj");
+  const PatchObj sd = read_patch_obj("m6_cone_patch_surface.obj"), qd = read_patch_obj("m6_cone_patch_quads.obj");
   ASSERT_EQ(sd.f.size(), 330u);
   ASSERT_EQ(qd.f.size(), 117u);
   core::Mesh surface;
