@@ -11,6 +11,10 @@
 // ldlt = the previous simplicial LDL^T of the quasi-definite KKT
 // (RSP_KKT_METHOD=ldlt). --phases adds a line of CPU seconds per phase (pattern, assembly,
 // evaluation, S refill, symbolic analysis, numeric factorization, Krylov solve).
+// KKT solver knobs for comparisons in the same binary (environment, rsp_kkt_solver.h):
+// RSP_KKT_RETRY_DC=0 (session-7 order after a failed Cholesky: diagonal shifts only),
+// RSP_KKT_REUSE_BUDGET=N (lagged factorization, N GMRES iterations), RSP_KKT_TAU=X (dc scale),
+// OPENBLAS_NUM_THREADS=N (BLAS threads of the supernodal factorization; default 1).
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>

@@ -23,6 +23,7 @@ constexpr double kSchurTau = 1e-8;
 constexpr int kKrylovMaxIterations = 60;
 constexpr KktMethod kDefaultMethod = KktMethod::schur;
 constexpr int kReuseMaxIterations = 20;
+constexpr double kSchurRetryDcScale = 1e4;  // second attempt of a failed Schur factorization (solve_schur)
 constexpr int kSchurSkipAfterFailure = 4;  // GMRES budget with an older factorization
 
 double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
@@ -49,7 +50,10 @@ double schur_regularization(const core::SparseMatrix& k, int n) {
   for (int c = n; c < k.cols(); ++c)
     for (int q = outer[c]; q < outer[c + 1] && inner[q] < n; ++q) b2 += val[q] * val[q];
   if (m == 0 || h_max == 0 || b2 == 0) return 1.0;
-  return kSchurTau * (b2 / m) / h_max;
+  // env RSP_KKT_TAU overrides kSchurTau (benchmark comparisons; 1e-4 makes lagged factorizations
+  // better preconditioners but the inertia test less sharp, see set_reuse_budget()).
+  static const double tau = std::getenv("RSP_KKT_TAU") ? std::atof(std::getenv("RSP_KKT_TAU")) : kSchurTau;
+  return tau * (b2 / m) / h_max;
 }
 }  // namespace
 
@@ -61,10 +65,45 @@ KktSolverTotals& kkt_solver_totals() {
 KktSolver::KktSolver() : KktSolver(method_from_env()) {}
 
 KktSolver::KktSolver(KktMethod method)
-    : method_(method), ldlt_(core::SolverKind::symmetric_indefinite), lu_(core::SolverKind::general) {}
+    : method_(method), ldlt_(core::SolverKind::symmetric_indefinite), lu_(core::SolverKind::general),
+      retry_dc_scale_(kSchurRetryDcScale) {
+  if (method_ == KktMethod::schur_reuse) reuse_budget_ = kReuseMaxIterations;
+  if (const char* e = std::getenv("RSP_KKT_RETRY_DC")) retry_dc_scale_ = std::atof(e);
+  if (const char* e = std::getenv("RSP_KKT_REUSE_BUDGET"); e && method_ != KktMethod::ldlt)
+    reuse_budget_ = std::max(0, std::atoi(e));
+}
+
+void KktSolver::begin_solve() {
+  schur_factored_ = false;
+  factor_shift_ = -1.0;
+  last_shift_ = kUntested;
+  lu_fallbacks_ = ldlt_fallbacks_ = 0;
+  schur_skip_ = convex_skip_gmres_ = 0;
+}
+
+void KktSolver::check_pattern(const core::SparseMatrix& k) {
+  unsigned long long h = 1469598103934665603ull;  // FNV-1a
+  auto mix = [&h](long long v) { h = (h ^ static_cast<unsigned long long>(v)) * 1099511628211ull; };
+  mix(k.rows());
+  mix(k.cols());
+  for (int c = 0; c <= k.cols(); ++c) mix(k.outerIndexPtr()[c]);
+  for (int q = 0; q < k.outerIndexPtr()[k.cols()]; ++q) mix(k.innerIndexPtr()[q]);
+  if (h == 0) h = 1;
+  if (h == pattern_hash_) return;
+  if (pattern_hash_ != 0) {  // a new pattern: new Schur pattern map and symbolic analyses
+    schur_.reset();
+    schur_factored_ = false;
+    factor_shift_ = -1.0;
+    ldlt_ = core::SparseSolver(core::SolverKind::symmetric_indefinite);
+    lu_ = core::SparseSolver(core::SolverKind::general);
+    ldlt_analyzed_ = lu_analyzed_ = false;
+  }
+  pattern_hash_ = h;
+}
 
 bool KktSolver::solve_if_convex(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d,
                                 const std::string& context) {
+  check_pattern(k);
   KktSolverTotals& tot = kkt_solver_totals();
   ++tot.solves;
   bool factored = false;
@@ -73,12 +112,12 @@ bool KktSolver::solve_if_convex(KktProblem& kkt, const core::SparseMatrix& k, co
     // factorization alone is the inertia test, the step comes from LDL^T / LU directly.
     --convex_skip_gmres_;
     const double t0 = cpu_seconds();
-    last_shift_ = -1.0;
+    last_shift_ = factor_shift_ = -1.0;
     for (double shift : {0.0, 1e-10}) {  // shift 0 first, as in solve_schur()
       try {
         factor_schur(k, schur_regularization(k, kkt.num_variables()), shift);
         factored = true;
-        last_shift_ = shift;
+        last_shift_ = factor_shift_ = shift;
         break;
       } catch (const Error&) {
       }
@@ -88,7 +127,7 @@ bool KktSolver::solve_if_convex(KktProblem& kkt, const core::SparseMatrix& k, co
     if (!factored) return false;
     ++tot.factorizations;
   } else {
-    if (solve_schur(kkt, k, b, d, 1e-10, false, &factored)) return true;
+    if (solve_schur(kkt, k, b, d, 1e-10, true, &factored)) return true;
     if (!factored) return false;  // S indefinite: H not positive definite on ker B
     convex_skip_gmres_ = kSchurSkipAfterFailure;
   }
@@ -106,10 +145,23 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
   const int n = kkt.num_variables();
   const bool trace = std::getenv("RSP_KKT_TRACE") != nullptr;
   auto precondition = [&](const VectorXd& v) { return schur_->apply(v); };
-  // Reuse (RSP_MATH 5.3): the factorization of an earlier KKT matrix preconditions GMRES on the
-  // new one; a fresh factorization only when that does not reach the tolerance quickly.
-  const int reuse_its = method_ == KktMethod::schur_reuse && allow_reuse ? kReuseMaxIterations : 0;
-  if (schur_ && schur_factored_ && reuse_its > 0) {
+  // Lagged factorization (RSP_MATH 5.3 "reuse"): the factorization of an earlier KKT matrix
+  // preconditions GMRES on the new one to the same tolerance; a fresh factorization only when that
+  // does not converge within reuse_budget_ iterations. Off by default (budget 0): measured on the
+  // 50k spherified cube, a lagged solve needs 11-13 GMRES iterations (0.55-0.7 s CPU, a preconditioner
+  // application is ~1/13 of a factorization), as much as a factorization and its 2 iterations; with
+  // RSP_KKT_TAU=1e-4 it needs 7-12 (2 factorizations instead of 9, about -20% CPU at 50k, but slower
+  // on the 10-20k MAMBO census meshes, and a less sharp inertia test). The
+  // unconverged iterate is the warm start of the fresh solve. A reused step inherits the inertia of
+  // the factorization it reuses, which must have passed the test (shift <= 1e-10) when the caller
+  // asks for it (max_shift <= 1e-10, solve_if_convex()); a k that lost it makes GMRES with the
+  // positive definite preconditioner slow, so the budget runs out and the fresh Cholesky tests it.
+  const bool inertia_wanted = max_shift <= 1e-10;
+  const bool factor_convex = factor_shift_ >= 0.0 && factor_shift_ <= 1e-10;
+  const int reuse_its = allow_reuse ? reuse_budget_ : 0;
+  VectorXd warm;
+  double warm_rel = std::numeric_limits<double>::infinity();
+  if (schur_ && schur_factored_ && reuse_its > 0 && (!inertia_wanted || factor_convex)) {
     const double t1 = cpu_seconds();
     d = schur_->apply(b);
     const GmresResult r = gmres_solve(k, precondition, b, d, kSolveTolerance, reuse_its);
@@ -118,9 +170,10 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
     if (trace) std::fprintf(stderr, "kkt schur reuse: gmres its %d rel %.2e\n", r.iterations, r.relative_residual);
     if (r.converged && d.allFinite()) {
       ++tot.reuses;
-      last_shift_ = kUntested;  // no new factorization: no inertia information
+      last_shift_ = factor_shift_;  // inherited from the reused factorization
       return true;
     }
+    if (d.allFinite()) warm = d, warm_rel = r.relative_residual;
   }
   if (!schur_) {
     const char* o = std::getenv("RSP_KKT_ORDERING");
@@ -130,8 +183,14 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
                                               : os == "automatic" ? core::SparseOrdering::automatic
                                                                : core::SparseOrdering::nesdis);
   }
-  // Plain S first; when Cholesky meets a non-positive pivot, retry with a growing relative diagonal
-  // shift (S numerically semi-definite, see kkt_schur.h). A truly indefinite S fails all of them.
+  // Plain S first; when Cholesky meets a non-positive pivot, retry with a larger dc, then with a
+  // growing relative diagonal shift (S numerically semi-definite, see kkt_schur.h). A truly
+  // indefinite S fails all of them. The larger dc: at the zero start on meshes without fixed faces
+  // the global theta rotation is held only by the 1e-8 proximal term, below the rounding of
+  // S ~ B^T B / dc at 100k triangles (spherified cube n = 91: shift 0 fails). S(c dc) = S(dc) -
+  // (1 - 1/c) B^T B / dc is a stronger test than S(dc) (S(c dc) positive definite => S(dc) too),
+  // so its shift 0 passes the inertia test honestly; it preconditions GMRES in 2 iterations (dc x
+  // 1e3 .. 1e4: 2, 1e5: 3, 1e2: Cholesky fails too) where the shift 1e-10 took 57 (5.5 s CPU).
   schur_factored_ = false;
   const double dc = schur_regularization(k, n);
   const double t0 = cpu_seconds();
@@ -139,13 +198,19 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
   // worse (M6: 27 GMRES iterations per solve instead of 1, 2.4x the solve's CPU), and a plain S that
   // factors is the same answer to the test as a shifted one.
   last_shift_ = -1.0;
-  for (double shift : {0.0, 1e-10, 1e-8, 1e-6}) {
-    if (shift > max_shift) break;
+  factor_shift_ = -1.0;
+  struct Attempt {
+    double dc_scale, shift;
+  };
+  for (const Attempt a : {Attempt{1, 0.0}, Attempt{retry_dc_scale_, 0.0}, Attempt{1, 1e-10}, Attempt{1, 1e-8}, Attempt{1, 1e-6}}) {
+    if (a.shift > max_shift) break;
+    if (!(a.dc_scale > 0)) continue;
     try {
-      factor_schur(k, dc, shift);
+      factor_schur(k, a.dc_scale * dc, a.shift);
       schur_factored_ = true;
-      last_shift_ = shift;
-      if (trace && shift > 0) std::fprintf(stderr, "kkt schur: diagonal shift %.0e\n", shift);
+      last_shift_ = factor_shift_ = a.shift;
+      if (trace && (a.shift > 0 || a.dc_scale != 1))
+        std::fprintf(stderr, "kkt schur: diagonal shift %.0e, dc x %.0e\n", a.shift, a.dc_scale);
       break;
     } catch (const Error&) {
     }
@@ -158,6 +223,7 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
   tot.flops = schur_->stats().flops;
   const double t1 = cpu_seconds();
   d = schur_->apply(b);
+  if (warm.size() == d.size() && warm_rel < (b - k * d).norm() / std::max(b.norm(), 1e-300)) d = warm;
   const GmresResult r = gmres_solve(k, precondition, b, d, kSolveTolerance, kKrylovMaxIterations);
   tot.solve_seconds += cpu_seconds() - t1;
   tot.krylov_iterations += r.iterations;
@@ -188,6 +254,7 @@ void KktSolver::factor_schur(const core::SparseMatrix& k, double dc, double shif
 }
 
 VectorXd KktSolver::solve(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context) {
+  check_pattern(k);
   ++kkt_solver_totals().solves;
   if (method_ != KktMethod::ldlt) {
     // After a failed Schur solve (S indefinite: H not positive definite on ker B, e.g. negative
@@ -211,6 +278,7 @@ VectorXd KktSolver::solve(KktProblem& kkt, const core::SparseMatrix& k, const Ve
 
 VectorXd KktSolver::solve_indefinite(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b,
                                      const std::string& context) {
+  check_pattern(k);
   ++kkt_solver_totals().solves;
   ++ldlt_fallbacks_;
   ++kkt_solver_totals().ldlt_fallbacks;

@@ -58,11 +58,22 @@ class KktSolver {
   // Solves k d = b by the LDL^T / LU path directly (after solve_if_convex() failed: the Schur path
   // cannot factor this k, so retrying it would only cost failed Cholesky attempts).
   VectorXd solve_indefinite(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, const std::string& context);
+  // Starts a new Newton solve with this solver (e.g. the restart attempt of solve_rsp): resets the
+  // per-solve state (fallback counters, skip counters, the held numeric factorization) but keeps the
+  // pattern maps and symbolic analyses, which are redone only when the KKT pattern differs.
+  void begin_solve();
   int lu_fallbacks() const { return lu_fallbacks_; }
   int ldlt_fallbacks() const { return ldlt_fallbacks_; }
   // Backends used so far, e.g. "cholmod_schur_spd+gmres" or "cholmod_ldlt_nesdis + umfpack".
   std::string backend_name() const;
   KktMethod method() const { return method_; }
+  // Lagged factorization: GMRES iterations allowed with the previous factorization before a fresh
+  // one (0 = a fresh factorization per solve; schur_reuse: 20; env RSP_KKT_REUSE_BUDGET overrides).
+  void set_reuse_budget(int iterations) { reuse_budget_ = iterations; }
+  int reuse_budget() const { return reuse_budget_; }
+  // dc factor of the second Schur attempt after Cholesky failed with the plain S (1e4; 0 = go to the
+  // diagonal shifts directly, the solver of session 7; env RSP_KKT_RETRY_DC overrides).
+  void set_retry_dc_scale(double scale) { retry_dc_scale_ = scale; }
 
  private:
   // schur_->factorize() with the phase times added to kkt_solver_totals(); rethrows its failure.
@@ -71,7 +82,11 @@ class KktSolver {
   bool solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const VectorXd& b, VectorXd& d,
                    double max_shift = 1e-6, bool allow_reuse = true, bool* factored = nullptr);
 
+  // Drops the pattern-dependent state when k's pattern differs from the one it was built for.
+  void check_pattern(const core::SparseMatrix& k);
+
   KktMethod method_;
+  unsigned long long pattern_hash_ = 0;  // of k's size, outer and inner indices (0 = none yet)
   std::unique_ptr<KktSchurSpd> schur_;
   core::SparseSolver ldlt_;
   core::SparseSolver lu_;
@@ -79,6 +94,9 @@ class KktSolver {
   bool ldlt_analyzed_ = false, lu_analyzed_ = false;
   int lu_fallbacks_ = 0, ldlt_fallbacks_ = 0;
   static constexpr double kUntested = -2.0;
+  double factor_shift_ = -1.0;  // diagonal shift of the factorization held by schur_ (-1 none)
+  int reuse_budget_ = 0;
+  double retry_dc_scale_;
   double last_shift_ = kUntested;  // diagonal shift of the last Schur factorization (-1 failed, kUntested none)
   int schur_skip_ = 0;  // solves left that bypass the Schur path after a failure
   int convex_skip_gmres_ = 0;  // solve_if_convex() calls left that skip GMRES after it failed

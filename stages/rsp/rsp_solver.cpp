@@ -90,7 +90,7 @@ namespace {
 RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& geom, const FrameField& field,
                           const std::vector<char>& edge_constrained, const RspOptions& options,
                           const RspTargets& targets, const std::vector<double>& initial_guess,
-                          bool restart_attempt, bool allow_early_restart) {
+                          bool restart_attempt, bool allow_early_restart, rsp_detail::KktSolver& kkt_solver) {
   using clock = std::chrono::steady_clock;
   const auto t_start = clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t_start).count(); };
@@ -209,7 +209,7 @@ RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& 
   for (int f = 0; f < nf; ++f) prox[2 * nv + f] = options.proximal * geom.face_area[f], mass[2 * nv + f] = geom.face_area[f];
 
   KktProblem kkt(sys, obj, lin, prox, mass);
-  rsp_detail::KktSolver kkt_solver;
+  kkt_solver.begin_solve();  // shared by the attempts of solve_rsp: symbolic analyses kept
   if (options.verbose)
     std::fprintf(stderr,
                  "rsp: |V|=%d |F|=%d unknowns=%d integrability rows=%d linear rows=%d (fixed faces %d, gauge %s) "
@@ -714,8 +714,11 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   const bool may_restart = options.inertia_restart && !options.inertia_correction;
   RspOptions first = options;
   if (may_restart) first.throw_on_failure = false;
+  // One KKT solver for both attempts: the restart reuses the Schur pattern map and the symbolic
+  // analysis of the first (1.2 s CPU at 50k triangles).
+  rsp_detail::KktSolver kkt_solver;
   RspSolution sol = solve_attempt(topo, geom, field, edge_constrained, first, targets, initial_guess, false,
-                                  may_restart && options.early_restart);
+                                  may_restart && options.early_restart, kkt_solver);
   if (sol.converged || !may_restart) return sol;
   const double restart_tau = options.restart_dual_regularization > 0 ? options.restart_dual_regularization
                                                                       : options.dual_regularization;
@@ -733,7 +736,8 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   second.inertia_correction = true;
   second.dual_regularization = restart_tau;
   second.throw_on_failure = false;
-  RspSolution again = solve_attempt(topo, geom, field, edge_constrained, second, targets, initial_guess, true, false);
+  RspSolution again =
+      solve_attempt(topo, geom, field, edge_constrained, second, targets, initial_guess, true, false, kkt_solver);
   again.attempts = 2;
   again.first_attempt_iterations = sol.iterations;
   again.first_attempt_seconds = sol.seconds;

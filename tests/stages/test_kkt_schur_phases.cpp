@@ -58,7 +58,9 @@ TEST(KktSchurPhases, SymbolicAnalysisOnceAndStepsMatchTheLdltPath) {
     // At the zero start (trial 0) k is nearly singular (global theta rotation, held only by the 1e-8
     // proximal term): two correct solves differ there by up to ~1e-6 (measured 2.9e-7 on this cube),
     // so the steps are compared at the random states.
-    if (trial > 0) EXPECT_LT((d - d_ref).norm() / d_ref.norm(), 1e-8) << "trial " << trial;
+    if (trial > 0) {
+      EXPECT_LT((d - d_ref).norm() / d_ref.norm(), 1e-8) << "trial " << trial;
+    }
     EXPECT_EQ(after.factorizations - before.factorizations, 1) << "trial " << trial;
     EXPECT_GE(after.krylov_iterations - before.krylov_iterations, 1) << "trial " << trial;
     if (trial > 0) {  // the pattern and the ordering of the first solve are reused

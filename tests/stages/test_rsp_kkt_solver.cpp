@@ -118,6 +118,9 @@ TEST(RspKktSchur, IndefiniteSchurComplementThrows) {
   EXPECT_THROW(schur.factorize(k, 1e-6), core::Error);
 }
 
+// Theta proximal weight that makes the plain Schur Cholesky of a small cube fail at the zero start.
+constexpr double kTinyThetaProximal = 1e-10;  // 1e-11: dc x 1e4 fails too (dc x 1e5 .. 1e6 would do)
+
 // The real rsp KKT system of a spherified cube (cube-chart cross field, default options).
 struct RealKkt {
   core::Mesh mesh;
@@ -131,7 +134,8 @@ struct RealKkt {
   std::unique_ptr<stages::rsp_detail::KktProblem> kkt;
 };
 
-std::unique_ptr<RealKkt> make_real_kkt(int n) {
+// theta_proximal >= 0 replaces options.proximal on the theta variables (a nearly singular zero start).
+std::unique_ptr<RealKkt> make_real_kkt(int n, double theta_proximal = -1.0) {
   auto s = std::make_unique<RealKkt>();
   s->mesh = core::make_spherified_cube(n);
   core::normalize_area(s->mesh);
@@ -160,7 +164,8 @@ std::unique_ptr<RealKkt> make_real_kkt(int n) {
   for (int i = 0; i < nv; ++i)
     s->prox[i] = s->prox[nv + i] = options.proximal * s->geom.vertex_area[i], s->mass[i] = s->mass[nv + i] = s->geom.vertex_area[i];
   for (int f = 0; f < nf; ++f)
-    s->prox[2 * nv + f] = options.proximal * s->geom.face_area[f], s->mass[2 * nv + f] = s->geom.face_area[f];
+    s->prox[2 * nv + f] = (theta_proximal >= 0 ? theta_proximal : options.proximal) * s->geom.face_area[f],
+    s->mass[2 * nv + f] = s->geom.face_area[f];
   s->kkt = std::make_unique<stages::rsp_detail::KktProblem>(*s->sys, *s->obj, s->lin, s->prox, s->mass);
   return s;
 }
@@ -288,6 +293,120 @@ TEST(RspKktSolver, InertiaCorrectionAndStepExpansionKeepTheSolutionAndDoNotCostI
   for (size_t i = 0; i < a.theta.size(); ++i) diff = std::max(diff, std::abs(a.theta[i] - b.theta[i]));
   EXPECT_LT(diff, 1e-8);
   std::printf("plain %d its, default %d its (%d inertia corrections)\n", a.iterations, b.iterations, b.inertia_corrections);
+}
+
+TEST(RspKktSolver, NearlySingularZeroStartFactorsWithALargerDcInsteadOfADiagonalShift) {
+  // Issue 3: at the zero start of a mesh without fixed faces the global theta rotation is held only by
+  // the proximal term; at 100k triangles its curvature is below the rounding of S ~ B^T B / dc and the
+  // plain Cholesky fails (here forced on a small cube by a tiny theta proximal term). The second
+  // attempt, dc x 1e4 without a shift, factors (a stronger test than the plain S, so the inertia test
+  // passes) and preconditions GMRES in a few iterations; the session-7 order (diagonal shift 1e-10
+  // next) needs many more.
+  auto s = make_real_kkt(8, kTinyThetaProximal);
+  stages::rsp_detail::KktProblem& kkt = *s->kkt;
+  stages::rsp_detail::State st;
+  st.x = VectorXd::Zero(kkt.num_variables());
+  st.lambda = VectorXd::Zero(kkt.num_residual_rows() + kkt.num_linear_rows());
+  kkt.evaluate(st);
+  const core::SparseMatrix& k = kkt.assemble(st);
+  const VectorXd b = kkt.rhs(st);
+  auto& tot = stages::rsp_detail::kkt_solver_totals();
+  KktSolver retry(KktMethod::schur), shifted(KktMethod::schur);
+  shifted.set_retry_dc_scale(0.0);
+  const stages::rsp_detail::KktSolverTotals t0 = tot;
+  const VectorXd d1 = retry.solve(kkt, k, b, "test");
+  const stages::rsp_detail::KktSolverTotals t1 = tot;
+  const VectorXd d2 = shifted.solve(kkt, k, b, "test");
+  const stages::rsp_detail::KktSolverTotals t2 = tot;
+  EXPECT_LT((k * d1 - b).norm() / b.norm(), 1e-12);
+  EXPECT_LT((k * d2 - b).norm() / b.norm(), 1e-12);
+  EXPECT_EQ(t1.failed_factorizations - t0.failed_factorizations, 1);  // the plain S failed
+  EXPECT_EQ(t2.failed_factorizations - t1.failed_factorizations, 1);
+  EXPECT_EQ(retry.last_inertia(), 1);
+  EXPECT_EQ(retry.ldlt_fallbacks() + shifted.ldlt_fallbacks(), 0);
+  const int its_retry = t1.krylov_iterations - t0.krylov_iterations;
+  const int its_shifted = t2.krylov_iterations - t1.krylov_iterations;
+  EXPECT_LE(its_retry, 4);
+  EXPECT_LT(its_retry, its_shifted);
+  std::printf("GMRES iterations at the near-singular zero start: dc x 1e4 %d, shift 1e-10 %d\n", its_retry, its_shifted);
+}
+
+TEST(RspKktSolver, OneSolverServesSeveralSolvesAndReanalyzesOnlyANewPattern) {
+  // solve_rsp's restart attempt reuses the KktSolver of the first attempt (begin_solve()): same
+  // pattern -> no new pattern map or symbolic analysis; another pattern (another mesh) -> both redone,
+  // and the solves stay exact.
+  auto a = make_real_kkt(6);
+  auto c = make_real_kkt(5);
+  auto& tot = stages::rsp_detail::kkt_solver_totals();
+  KktSolver solver(KktMethod::schur);
+  auto solve_zero = [&](stages::rsp_detail::KktProblem& kkt) {
+    stages::rsp_detail::State st;
+    st.x = VectorXd::Constant(kkt.num_variables(), 0.1);
+    st.lambda = VectorXd::Zero(kkt.num_residual_rows() + kkt.num_linear_rows());
+    kkt.evaluate(st);
+    const core::SparseMatrix& k = kkt.assemble(st);
+    const VectorXd b = kkt.rhs(st);
+    const VectorXd d = solver.solve(kkt, k, b, "test");
+    return (k * d - b).norm() / b.norm();
+  };
+  EXPECT_LT(solve_zero(*a->kkt), 1e-12);
+  const stages::rsp_detail::KktSolverTotals t1 = tot;
+  solver.begin_solve();
+  EXPECT_LT(solve_zero(*a->kkt), 1e-12);
+  const stages::rsp_detail::KktSolverTotals t2 = tot;
+  EXPECT_EQ(t2.analyze_seconds, t1.analyze_seconds);
+  EXPECT_EQ(t2.pattern_seconds, t1.pattern_seconds);
+  EXPECT_EQ(t2.factorizations - t1.factorizations, 1);
+  solver.begin_solve();
+  EXPECT_LT(solve_zero(*c->kkt), 1e-12);
+  const stages::rsp_detail::KktSolverTotals t3 = tot;
+  EXPECT_GT(t3.analyze_seconds, t2.analyze_seconds);
+  EXPECT_GT(t3.pattern_seconds, t2.pattern_seconds);
+  EXPECT_EQ(solver.ldlt_fallbacks(), 0);
+}
+
+TEST(RspKktSolver, LaggedFactorizationSolvesToTheToleranceAndKeepsTheInertiaTest) {
+  // set_reuse_budget(): GMRES with the previous factorization before a fresh one. A nearby KKT matrix
+  // is solved to 1e-12 without a factorization; a matrix that lost the inertia (large multipliers,
+  // as in InertiaTestAcceptsMinimumStepsAndRejectsSaddleSteps) is still rejected by solve_if_convex.
+  auto s = make_real_kkt(6);
+  stages::rsp_detail::KktProblem& kkt = *s->kkt;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  stages::rsp_detail::State st;
+  st.x = VectorXd::Zero(kkt.num_variables());
+  st.lambda = VectorXd::Zero(kkt.num_residual_rows() + kkt.num_linear_rows());
+  for (int i = 0; i < st.x.size(); ++i) st.x[i] = u(rng);
+  for (int i = 0; i < st.lambda.size(); ++i) st.lambda[i] = 1e-3 * u(rng);
+  auto& tot = stages::rsp_detail::kkt_solver_totals();
+  KktSolver solver(KktMethod::schur);
+  solver.set_reuse_budget(30);
+  VectorXd d;
+  kkt.evaluate(st);
+  {
+    const core::SparseMatrix& k = kkt.assemble(st);
+    ASSERT_TRUE(solver.solve_if_convex(kkt, k, kkt.rhs(st), d, "test"));
+  }
+  st.x += 0.02 * d.head(kkt.num_variables());  // a short Newton step
+  st.lambda += 0.02 * d.tail(st.lambda.size());
+  kkt.evaluate(st);
+  const stages::rsp_detail::KktSolverTotals t1 = tot;
+  {
+    const core::SparseMatrix& k = kkt.assemble(st);
+    const VectorXd b = kkt.rhs(st);
+    ASSERT_TRUE(solver.solve_if_convex(kkt, k, b, d, "test"));
+    EXPECT_LT((k * d - b).norm() / b.norm(), 1e-12);
+  }
+  const stages::rsp_detail::KktSolverTotals t2 = tot;
+  EXPECT_EQ(t2.factorizations - t1.factorizations, 0);
+  EXPECT_EQ(t2.reuses - t1.reuses, 1);
+  for (int i = 0; i < kkt.num_residual_rows(); ++i) st.lambda[i] = 50.0 * u(rng);
+  kkt.evaluate(st);
+  {
+    const core::SparseMatrix& k = kkt.assemble(st);
+    EXPECT_FALSE(solver.solve_if_convex(kkt, k, kkt.rhs(st), d, "test"));
+  }
+  EXPECT_EQ(tot.reuses - t2.reuses, 0);
 }
 
 }  // namespace
