@@ -104,6 +104,12 @@ const OptionTable<FeaturesStageOptions>& features_options_table() {
                         Range::between(1, 10000000))
           .integer<int>("remesh_iterations", &FeaturesOptions::remesh_iterations,
                         "Iterations of the isotropic remeshing.", Range::between(1, 100))
+          .number("remesh_putback_max_turn_deg", &FeaturesOptions::remesh_putback_max_turn_deg,
+                  "After remeshing, a vertex on a kept curve or boundary is moved back onto the input curve only where "
+                  "the input polyline turns by at most this much (degrees) around the nearest segment: finely sampled "
+                  "CAD curves are restored exactly, coarse polygons (MAMBO M4 / M5) keep the remesher's chords, where "
+                  "a put-back made new corners and rsp failed. 180 = everywhere.",
+                  Range::between(0.0, 180.0))
           .number("remesh_trigger_angle_deg", &FeaturesOptions::remesh_trigger_angle_deg,
                   "remesh = auto: a face is a sliver if its smallest corner is below this (degrees).",
                   Range::between(0.0, 60.0))
@@ -151,7 +157,7 @@ void register_features_stage(StageRegistry& registry) {
   registry.add_codec(feature_mesh_artifact_codec());
   StageDef s;
   s.name = "features";
-  s.version = 8;  // 8: narrow-strip remesh trigger; 7: remeshed curve vertices put back onto the input curves; 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming;
+  s.version = 9;  // 9: curve put-back only where the input curve is fine (remesh_putback_max_turn_deg); 8: narrow-strip remesh trigger; 7: remeshed curve vertices put back onto the input curves; 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming;
                   // 5: junction cusp trimming, refinement flip / apex options; 6: remeshing of sliver inputs
   s.options = &features_options_table();
   s.inputs = {"load"};
@@ -211,6 +217,7 @@ void register_features_stage(StageRegistry& registry) {
                    {"remesh_faces", r.num_remesh_faces},
                    {"remesh_max_distance", r.remesh_max_distance},
                    {"remesh_vertices_off_curves", r.remesh_vertices_off_curves},
+                   {"remesh_vertices_on_coarse_curves", r.remesh_vertices_on_coarse_curves},
                    {"remesh_seconds", r.remesh_seconds}};
     if (options.write_debug_obj) {
       if (ctx.config.cache.enabled) {

@@ -1,8 +1,5 @@
 #include "stages/features/feature_remesh.h"
 
-#include <CGAL/AABB_segment_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
@@ -15,6 +12,7 @@
 
 #include "core/error.h"
 #include "core/halfedge.h"
+#include "stages/features/feature_curve_putback.h"
 
 namespace rsp::stages {
 namespace {
@@ -59,46 +57,6 @@ std::vector<K::Point_3> sample_points(const SurfaceMesh& from) {
   return pts;
 }
 
-using Segments = std::vector<K::Segment_3>;
-using SegmentTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_segment_primitive<K, Segments::const_iterator>>>;
-
-// Normal (unnormalized) of face f with its vertex v placed at p.
-K::Vector_3 face_normal_with(const SurfaceMesh& sm, SurfaceMesh::Face_index f, VI v, const K::Point_3& p) {
-  std::vector<K::Point_3> c;
-  for (VI w : CGAL::vertices_around_face(sm.halfedge(f), sm)) c.push_back(w == v ? p : sm.point(w));
-  return CGAL::cross_product(c[1] - c[0], c[2] - c[0]);
-}
-
-// CGAL's relaxation moves a constrained vertex along its current (remeshed) polyline, and its surface
-// projection skips constrained vertices: on a curved crease or boundary the vertices drift off the input
-// curve (an open cylinder of slivers: 1.3% of the radius after 3 iterations). Each non-fixed vertex on a
-// constrained edge is put back onto the nearest input constraint segment, unless that moves it more
-// than max_move or flips one of its faces. Returns the number of vertices left where they were.
-int project_onto_input_curves(SurfaceMesh& sm, const SurfaceMesh::Property_map<EI, bool>& is_constrained,
-                              const SurfaceMesh::Property_map<VI, bool>& is_fixed, const Segments& curves,
-                              double max_move) {
-  if (curves.empty()) return 0;
-  SegmentTree tree(curves.begin(), curves.end());
-  tree.accelerate_distance_queries();
-  int kept = 0;
-  for (VI v : sm.vertices()) {
-    if (is_fixed[v]) continue;
-    bool on_curve = false;
-    for (auto h : CGAL::halfedges_around_target(sm.halfedge(v), sm)) on_curve = on_curve || is_constrained[sm.edge(h)];
-    if (!on_curve) continue;
-    const K::Point_3 p = sm.point(v), q = tree.closest_point(p);
-    bool ok = CGAL::squared_distance(p, q) <= max_move * max_move;
-    for (auto f : CGAL::faces_around_target(sm.halfedge(v), sm))
-      if (ok && f != SurfaceMesh::null_face())
-        ok = CGAL::scalar_product(face_normal_with(sm, f, v, p), face_normal_with(sm, f, v, q)) > 0;
-    if (ok)
-      sm.point(v) = q;
-    else
-      ++kept;
-  }
-  return kept;
-}
-
 }  // namespace
 
 double sliver_fraction(const core::Mesh& mesh, double min_angle_deg) {
@@ -116,7 +74,8 @@ double sliver_fraction(const core::Mesh& mesh, double min_angle_deg) {
 }
 
 RemeshResult remesh_keeping_constraints(const core::Mesh& mesh, const std::vector<std::array<int, 2>>& constrained_edges,
-                                        const std::vector<int>& fixed_vertices, int target_faces, int iterations) {
+                                        const std::vector<int>& fixed_vertices, int target_faces, int iterations,
+                                        double putback_max_turn_deg) {
   SurfaceMesh sm = to_surface_mesh(mesh);
   const SurfaceMesh input = sm;
   auto is_constrained = sm.add_property_map<EI, bool>("e:constrained", false).first;
@@ -136,8 +95,10 @@ RemeshResult remesh_keeping_constraints(const core::Mesh& mesh, const std::vecto
       constrained.push_back(e);
     }
   for (int v : fixed_vertices) is_fixed[VI(v)] = true;
-  Segments curves;  // the input's constraint polylines, for the projection after remeshing
-  for (EI e : constrained) curves.emplace_back(sm.point(sm.vertex(e, 0)), sm.point(sm.vertex(e, 1)));
+  auto input_id = sm.add_property_map<VI, int>("v:input_id", -1).first;  // -1: created by the remesher
+  for (VI v : sm.vertices()) input_id[v] = int(v);
+  // The input's constraint polylines, for the put-back after remeshing.
+  const detail::InputChains chains = detail::record_input_chains(sm, constrained, is_constrained, is_fixed, input_id);
 
   const double area = PMP::area(sm);
   const double h = std::sqrt(4.0 * area / (std::sqrt(3.0) * std::max(1, target_faces)));  // equilateral triangles
@@ -151,7 +112,10 @@ RemeshResult remesh_keeping_constraints(const core::Mesh& mesh, const std::vecto
                                .relax_constraints(true));
   sm.collect_garbage();
   RemeshResult out;
-  out.vertices_off_curves = project_onto_input_curves(sm, is_constrained, is_fixed, curves, 0.5 * h);
+  const detail::PutbackCounts put_back =
+      detail::put_back_onto_input_chains(sm, is_constrained, is_fixed, input_id, chains, 0.5 * h, putback_max_turn_deg);
+  out.vertices_off_curves = put_back.off_curves;
+  out.vertices_on_coarse_curves = put_back.on_coarse_curves;
 
   out.mesh.vertices.resize(int(sm.number_of_vertices()), 3);
   for (VI v : sm.vertices()) {

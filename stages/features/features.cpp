@@ -141,7 +141,8 @@ FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOpti
   }
   const auto t1 = std::chrono::steady_clock::now();
   RemeshResult remeshed = remesh_keeping_constraints(detected.mesh, constrained, detected.feature_corners,
-                                                     options.remesh_faces, options.remesh_iterations);
+                                                     options.remesh_faces, options.remesh_iterations,
+                                                     options.remesh_putback_max_turn_deg);
   const double remesh_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   FeaturesOptions second = options;
   second.remesh = FeaturesRemesh::off;
@@ -171,6 +172,7 @@ FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOpti
   rep.num_remesh_faces = remeshed.mesh.num_faces();
   rep.remesh_max_distance = remeshed.max_distance;
   rep.remesh_vertices_off_curves = remeshed.vertices_off_curves;
+  rep.remesh_vertices_on_coarse_curves = remeshed.vertices_on_coarse_curves;
   rep.remesh_seconds = remesh_seconds;
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ostringstream os;
@@ -184,7 +186,8 @@ FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOpti
     os << 100.0 * slivers << "% of the faces have a corner below " << options.remesh_trigger_angle_deg << " deg";
   os << "): " << input.num_faces() << " -> " << rep.num_remesh_faces
      << " faces, max distance " << rep.remesh_max_distance << " of the diagonal, "
-     << rep.remesh_vertices_off_curves << " curve vertices not put back on the input curves, " << remesh_seconds << " s; "
+     << rep.remesh_vertices_off_curves << " curve vertices not put back on the input curves (+ "
+     << rep.remesh_vertices_on_coarse_curves << " on coarse input curves), " << remesh_seconds << " s; "
      << first_rep.num_sharp_edges << " sharp edges in " << first_rep.num_sharp_networks << " networks: kept "
      << first_rep.num_networks_kept << " (" << first_rep.num_sharp_edges_kept << " edges), dropped "
      << first_rep.num_networks_dropped_short << " short + " << first_rep.num_networks_dropped_noisy << " noisy; "
@@ -228,6 +231,8 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     throw Error(ErrorCode::bad_config, "features.refine_flip_max_dihedral_deg must be >= 0");
   if (!(options.remesh_faces >= 1)) throw Error(ErrorCode::bad_config, "features.remesh_faces must be >= 1");
   if (!(options.remesh_iterations >= 1)) throw Error(ErrorCode::bad_config, "features.remesh_iterations must be >= 1");
+  if (!(options.remesh_putback_max_turn_deg >= 0.0 && options.remesh_putback_max_turn_deg <= 180.0))
+    throw Error(ErrorCode::bad_config, "features.remesh_putback_max_turn_deg must be in [0, 180]");
   if (!(options.remesh_trigger_angle_deg >= 0.0 && options.remesh_trigger_angle_deg <= 60.0))
     throw Error(ErrorCode::bad_config, "features.remesh_trigger_angle_deg must be in [0, 60]");
   if (!(options.remesh_trigger_fraction >= 0.0 && options.remesh_trigger_fraction <= 1.0))

@@ -89,6 +89,12 @@ struct FeaturesOptions {
   FeaturesRemesh remesh = FeaturesRemesh::automatic;
   int remesh_faces = 20000;                // target triangle count (the adapter scales it by a component's area share)
   int remesh_iterations = 3;               // CGAL isotropic_remeshing iterations
+  // After remeshing, a curve vertex is put back onto the input curve (feature_curve_putback.h) only where
+  // the input polyline turns by at most this much at the nearest segment's end points and their
+  // neighbours: finely sampled curves (every ABC part: < 5 deg; the sliver cylinder 0.9 deg) are restored
+  // exactly, coarse polygons (MAMBO M4 / M5: 212 / 430 curve vertices above 10 deg, up to 30) keep the
+  // remesher's relaxed chords (the put-back there made new corners and rsp failed). 180: everywhere.
+  double remesh_putback_max_turn_deg = 10.0;
   double remesh_trigger_angle_deg = 5.0;
   double remesh_trigger_fraction = 0.03;
   // Second auto trigger, narrow converging strips (feature_strips.h): remesh when, after cusp trimming and
@@ -136,7 +142,8 @@ struct FeaturesReport {
   double sliver_fraction = 0.0;   // input faces with a corner below remesh_trigger_angle_deg (after cap flips)
   int num_remesh_faces = 0;       // faces after remeshing, before the refinement
   double remesh_max_distance = 0; // symmetric max distance input <-> remeshed, fraction of the bbox diagonal
-  int remesh_vertices_off_curves = 0;  // constrained vertices not put back onto the input curves
+  int remesh_vertices_off_curves = 0;  // constrained vertices not put back onto the input curves (a flip or a long move)
+  int remesh_vertices_on_coarse_curves = 0;  // not put back: coarse input curve (remesh_putback_max_turn_deg)
   double remesh_seconds = 0.0;
   int num_output_vertices = 0, num_output_faces = 0;
   double seconds = 0.0;

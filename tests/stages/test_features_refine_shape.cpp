@@ -103,7 +103,9 @@ void expect_guarantees(const core::Mesh& input, const core::Mesh& out, const std
       ++faces;
       const int h_in = core::HalfedgeMesh::prev(h);  // incoming edge of this corner: the next ccw edge
       if (is_c(topo.from(h_in), topo.to(h_in))) {
-        if (angle < 45.0) EXPECT_GE(faces, 4) << "sector of " << angle << " deg at v" << v;
+        if (angle < 45.0) {
+          EXPECT_GE(faces, 4) << "sector of " << angle << " deg at v" << v;
+        }
         angle = 0.0, faces = 0;
       }
     }
