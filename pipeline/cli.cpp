@@ -1,5 +1,6 @@
 #include "pipeline/cli.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -207,7 +208,15 @@ int run_cli(const std::vector<std::string>& args) {
 
     const std::string report = report_path_for(cfg.output);
     RunResult result = run_pipeline(cfg, registry, a.run, [&](const StageRecord& r) {
-      finished.push_back(r);
+      // A retry (rsp.retry_with_sliver_flips) runs stages again: its record replaces the first one.
+      auto same = std::find_if(finished.begin(), finished.end(), [&](const StageRecord& f) {
+        return f.stage == r.stage && f.component == r.component;
+      });
+      if (same != finished.end()) {
+        *same = r;
+      } else {
+        finished.push_back(r);
+      }
       // A run that is killed (time limit) still leaves a report of the stages it finished.
       if (r.component < 0) write_report(report, running_report(cfg, finished));
       print_stage(r, registry.find_stage(r.stage));

@@ -97,6 +97,11 @@ const OptionTable<RspOptions>& rsp_options_table() {
                    "blow up (|dx| grown 3x per iteration), the first attempt stops after a third of "
                    "stall_stop_iterations without progress, so a hopeless attempt hands over to the restart early "
                    "(cow 59 -> 27 its, M9 89 -> 78). Converging solves are unchanged.")
+          .boolean("retry_with_sliver_flips", &RspOptions::retry_with_sliver_flips,
+                   "When the solve fails, the pipeline runs features again with refine_flip_slivers = true, then "
+                   "frame_field and rsp, once (the failing solves stall at near-degenerate refinement triangles: "
+                   "cheburashka, M4, M5 converge in 10-12 its with the flips). The report's features record notes "
+                   "the retry and the first attempt's error.")
           .number("dual_regularization", &RspOptions::dual_regularization,
                   "tau of a dual regularization -dc I of every KKT step (dc = tau min(1, ||r||) mean ||B_r||^2 / "
                   "max H_ii; bounded steps where the linearized rows are nearly dependent); 0: off (the exact "
@@ -154,7 +159,7 @@ void register_rsp_stage(StageRegistry& registry) {
   registry.add_codec(rsp_artifact_codec());
   StageDef s;
   s.name = "rsp";
-  s.version = 4;  // 4: early hand-over to the restart on blown-up steps, dual regularization option; 2: inertia fallback of the merit search, second-order correction, full dual step, early stop;
+  s.version = 5;  // 5: zero-start factorization retried with a larger dual regularization (KktSolver), one KKT solver per solve; 4: early hand-over to the restart on blown-up steps, dual regularization option; 2: inertia fallback of the merit search, second-order correction, full dual step, early stop;
                   // 3: inertia-corrected restart of failed solves
   s.options = &rsp_options_table();
   s.inputs = {"features", "frame_field"};

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -92,7 +93,7 @@ StageError stage_error_of(const StageDef& s, const std::exception& e, const std:
 // The stages 0..last of one run (the whole mesh, or one component seeded with its own stage-0
 // artifact and key): keys, cache probes, lazy loading of cached inputs, computation and storage.
 struct Chain {
-  const Config& config;
+  Config config;  // a copy: a retry changes stage options (run_with_retry)
   const StageRegistry& registry;
   ArtifactCache* cache;
   const std::vector<bool>& forced;
@@ -197,6 +198,46 @@ struct Chain {
     return artifacts[i];
   }
 
+  // run(), and when rsp fails with rsp.retry_with_sliver_flips on and features.refine_flip_slivers
+  // off: once more from features with the flips (RspOptions::retry_with_sliver_flips).
+  void run_with_retry(int first, int upto, const std::function<void(const StageRecord&)>& on_stage) {
+    try {
+      run(first, upto, on_stage);
+      return;
+    } catch (const StageError& e) {
+      const int from = registry.stage_index("features");
+      if (e.stage() != "rsp" || e.code() != ErrorCode::stage_failed || from < first || from > upto ||
+          !config.stage_options("rsp").value("retry_with_sliver_flips", false) ||
+          config.stage_options("features").value("refine_flip_slivers", true))
+        throw;
+      const int rsp_index = registry.stage_index("rsp");
+      const double failed_seconds = recs[rsp_index].seconds;
+      const std::string first_error = e.what();
+      core::log_warn(first_error + "; running features again with refine_flip_slivers = true, then the stages "
+                                   "after it (rsp.retry_with_sliver_flips)");
+      config.stages["features"]["refine_flip_slivers"] = true;
+      for (int i = from; i <= last; ++i) {
+        artifacts[i].reset();
+        replace[i] = false;
+        recs[i] = StageRecord{};
+      }
+      make_keys(from);
+      char secs[32];
+      std::snprintf(secs, sizeof secs, "%.1f", failed_seconds);
+      recs[from].note = "re-run with refine_flip_slivers = true after rsp failed (rsp.retry_with_sliver_flips; "
+                        "first attempt: " + first_error + ")";
+      recs[rsp_index].note = std::string("second attempt (features.refine_flip_slivers = true); the first failed "
+                                         "after ") + secs + " s: " + first_error;
+      try {
+        run(from, upto, on_stage);
+      } catch (const StageError& again) {
+        throw StageError(again.stage(), again.code(),
+                         std::string(again.what()) + " (after a retry with features.refine_flip_slivers = true; "
+                                                     "first attempt: " + first_error + ")");
+      }
+    }
+  }
+
   void run(int first, int upto, const std::function<void(const StageRecord&)>& on_stage) {
     for (int i = first; i <= upto; ++i) {
       const StageDef& s = stage(i);
@@ -283,13 +324,13 @@ RunResult run_pipeline(const Config& config, const StageRegistry& registry, cons
   const bool may_split = stages[0].name == "load" && registry.codec(stages[0].output).type == kMeshArtifactType &&
                          last > 0;
   if (!may_split) {
-    whole.run(0, last, on_stage);
+    whole.run_with_retry(0, last, on_stage);
   } else {
     whole.run(0, 0, on_stage);
   }
   const int num_components = may_split ? whole.recs[0].summary.value("components", 1) : 1;
   if (num_components <= 1) {
-    if (may_split) whole.run(1, last, on_stage);
+    if (may_split) whole.run_with_retry(1, last, on_stage);
     result.stages = whole.recs;
     if (write_output) {
       const StageDef& s = stages[output_stage];
@@ -357,7 +398,7 @@ RunResult run_pipeline(const Config& config, const StageRegistry& registry, cons
     chain.seed(0, make_artifact(p.artifact), component_seed_key(whole.keys[0], p.index));
     chain.make_keys(1);
     try {
-      chain.run(1, last, on_stage);
+      chain.run_with_retry(1, last, on_stage);
       if (write_output) {
         out.output = chain.obtain(output_stage);
         out.status = "remeshed";

@@ -110,6 +110,12 @@ struct RspOptions {
   // (M4 47 -> 27 its, cow 59 -> 27, M9 89 -> 78, evocube 45 -> 25). Steps are unchanged: solves that
   // converge in the first attempt are bit-identical. Only with inertia_restart.
   bool early_restart = true;
+  // Config key rsp.retry_with_sliver_flips (issue 8), read by the pipeline (pipeline/runner.cpp), not
+  // by solve_rsp: when the rsp stage fails, features runs again with refine_flip_slivers = true and
+  // frame_field and rsp after it, once. The solves that fail stall at near-degenerate triangles of the
+  // features refinement (cheburashka 176-degree face: converges in 10 its with the flips; M4 12, M5 12;
+  // session-8 rsp note). Not the features default: M9 fails with the flips (converges without).
+  bool retry_with_sliver_flips = true;
   double stall_step = 1e-2;
   int stall_iterations = 3;
   // Config key rsp.stall_stop_iterations: early stop (stage error) when the KKT residual ||r||_2 has not

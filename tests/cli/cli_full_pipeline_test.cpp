@@ -137,6 +137,12 @@ TEST_F(CliFullPipelineTest, FailingStageExits1WithAFailureReport) {
   EXPECT_EQ(rep["stages"][0]["stage"], "load");
   EXPECT_EQ(rep["stages"][2]["stage"], "frame_field");
   EXPECT_TRUE(rep["stages"][2]["summary"].contains("num_cones")) << rep.dump(2);
+  // rsp.retry_with_sliver_flips ran features again with the flips; the retry's records replace the
+  // first attempt's, and the message names both attempts.
+  EXPECT_NE(rep["stages"][1].value("note", std::string()).find("refine_flip_slivers = true"), std::string::npos)
+      << rep.dump(2);
+  EXPECT_NE(rep["message"].get<std::string>().find("after a retry with features.refine_flip_slivers"),
+            std::string::npos);
 }
 
 TEST_F(CliFullPipelineTest, UntilRunWritesAnOkReportOfTheStagesItRan) {
