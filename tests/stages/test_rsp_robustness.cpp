@@ -277,11 +277,49 @@ TEST(RspRobustness, MamboVertexAndFaceOrderIndependenceWithFeatures) {
   EXPECT_LT(dtheta, 1e-8);
 }
 
-// DISABLED: does not hold (measured 2026-12-14, default options): from this start the solve does not
-// converge on M2: 128 iterations (125 merit steps) end in a line-search collapse at Phi 4318 against
-// Phi 0.5308 from the zero start (10 its), max difference 87; it also takes 400 s. Kept as the open
-// item of issue 3 (initialization independence on a MAMBO model); run with
-// --gtest_also_run_disabled_tests.
+// Paper 6.2 / Fig. 21 with random u, v in [-1, 1] and theta = 0 (the start of rsp_census --random-start):
+// the solve reaches the zero start's solution. Measured (session 8): seeds 3 / 4 / 7 converge in 24 its
+// with the authors' step rule, max difference 1.4e-13 / 2.3e-11 / 1.5e-13 (zero start: 10 its).
+TEST(RspRobustness, MamboInitializationIndependenceRandomUV) {
+  if (!std::filesystem::exists(mambo_path("M2.obj"))) GTEST_SKIP() << "missing " << mambo_path("M2.obj");
+  const PipelineRun& a = mambo_reference();
+  ASSERT_TRUE(a.sol.converged);
+  const int nv = a.topo.num_vertices(), nf = a.topo.num_faces();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<double> x0(2 * nv + nf, 0.0);
+  for (int k = 0; k < 2 * nv; ++k) x0[k] = unit(rng);
+  RspOptions o;
+  o.throw_on_failure = false;
+  const RspSolution s = stages::solve_rsp(a.topo, a.geom, a.field, a.fm.edge_constrained, o, {}, x0);
+  double d = 0;
+  for (int i = 0; i < nv; ++i) d = std::max({d, std::abs(s.u[i] - a.sol.u[i]), std::abs(s.v[i] - a.sol.v[i])});
+  for (int f = 0; f < nf; ++f) d = std::max(d, std::abs(core::wrap_angle(s.theta[f] - a.sol.theta[f])));
+  std::printf("  M2 random u, v (theta 0): converged %d, %d its (%d merit steps, %d attempts), Phi %.10g vs zero start "
+              "%.10g (%d its), max diff %.2e\n", s.converged, s.iterations, s.merit_steps, s.attempts, s.objective,
+              a.sol.objective, a.sol.iterations, d);
+  ASSERT_TRUE(s.converged) << s.failure;
+  EXPECT_EQ(s.attempts, 1);
+  EXPECT_LT(s.max_residual, 1e-9);
+  EXPECT_LE(s.iterations, 40);  // measured 24
+  EXPECT_GT(std::abs(x0[0] - s.u[0]), 0.0);  // the start was not the solution
+  EXPECT_NEAR(s.objective, a.sol.objective, 1e-9 * std::max(1.0, a.sol.objective));
+  EXPECT_LT(d, 1e-6);
+}
+
+// DISABLED: does not hold (re-measured session 8, default options, 10 s CPU): random theta in [-pi, pi)
+// on the free faces puts jumps of up to 2 pi into the linear theta_f0 - theta_f1 terms of G (max|G|
+// 7.5, ||r|| 283 at the start). The authors' rule then takes t = beta / ||r||
+// ~ 0.004 steps (each accepted at the first trial, t growing), which the stall test (t < 0.01 three times)
+// reads as a stall: merit fallback from iteration 3; its full steps blow max|G| up to 31, the inertia
+// fallback (iteration 10) needs proximal terms up to 9e11, whose QP multipliers grow to |lambda| 5e8
+// (||grad L|| 1.7e11), and at iteration 18 no proximal makes the step a descent direction: the solve
+// ends there (17 its, Phi 740 vs 0.5308). No restart: the three authors'-rule Newton steps all passed
+// the inertia test, so the inertia-corrected restart would take the same steps (correct). Not fixed by:
+// the authors' rule alone (merit_fallback off: no progress after 31 its, ||r|| 283 -> 161), a
+// Gauss-Newton projection onto G = 0 first (40 its to max|G| 0.27, then the solve stalls at Phi 838),
+// full_dual_step off (the blow-up steps have t = 1). Random u, v with theta = 0 converge (test above).
+// Kept as the open item of issue 3; run with --gtest_also_run_disabled_tests.
 TEST(RspRobustness, DISABLED_MamboInitializationIndependence) {
   // Paper 6.2 / Fig. 21 on a model with sharp features: u, v uniform in [-1, 1] and theta uniform in
   // [-pi, pi) on the free faces (fixed faces keep their target) against the zero start.
