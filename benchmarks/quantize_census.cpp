@@ -17,6 +17,7 @@
 //   retry_locked_cone_faces; max_seconds = 0); --max-seconds S: quantize.max_seconds = S;
 //   --session6: the session-6 behaviour (options added in session 7 off: retry_near_cone_max_faces = 0,
 //   parity_first_retries = 0, pin_cone_feature_offsets = false); --no-pin: pin_cone_feature_offsets = false;
+//   --session7: the session-7 behaviour (cone_separation_tied = false);
 //   --near-cone N: quantize.retry_near_cone_max_faces = N;
 //   --no-guard: untangle without the angle-sum guard (quantize.untangle_angle_guard = false);
 //   --run-all: also run rsp on the meshes where it is known not to converge yet (otherwise their
@@ -73,6 +74,7 @@ std::vector<std::pair<std::string, std::string>> g_sets;
 double g_max_seconds = -1.0;  // --max-seconds S: quantize.max_seconds
 bool g_old6 = false;  // --session6: the session-6 defaults of the options added in session 7
 int g_near_cone = -1;
+bool g_session7 = false;  // --session7: the options added in session 8 off (cone_separation_tied = false)
 bool g_no_pin = false;  // --no-pin: quantize.pin_cone_feature_offsets = false  // --near-cone N: quantize.retry_near_cone_max_faces = N
 bool g_old = false;  // --session5: the session-5 defaults of the options added in session 6
 int g_parity_class = -2;  // --parity-class N: QuantizeOptions::parity_repair_max_class (3: also translations)  // --set KEY=VALUE (quantize option table)
@@ -89,8 +91,8 @@ quantize::QuantizeOptions with_sets(const quantize::QuantizeOptions& in) {
   return out;
 }
 // rsp does not converge on these yet (issue 8, another helper): skipped unless --run-all.
-const std::set<std::string> kKnownRspFailures = {"M9.obj", "S22.obj", "S26.obj", "S7.obj",
-                                                 "S9.obj", "S25.obj", "mambo_S1_evocube.obj"};
+// rsp fails on these with the default chain (note7.md: M4 / M8 after 51 / 54 its, M5 times out)
+const std::set<std::string> kKnownRspFailures = {"M4.obj", "M5.obj", "M8.obj"};
 
 using bench::read_vec;
 using bench::write_vec;
@@ -196,6 +198,7 @@ void census(const std::string& path) {
       if (g_max_seconds >= 0.0) opt.max_seconds = g_max_seconds;
       if (g_old6) opt.retry_near_cone_max_faces = 0, opt.parity_first_retries = 0, opt.pin_cone_feature_offsets = false;
       if (g_no_pin) opt.pin_cone_feature_offsets = false;
+      if (g_session7) opt.cone_separation_tied = false;
       if (g_near_cone >= 0) opt.retry_near_cone_max_faces = g_near_cone;
       const auto t0 = Clock::now();
       const std::clock_t c0 = std::clock();
@@ -252,6 +255,8 @@ int main(int argc, char** argv) {
       g_sets.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
     } else if (a == "--max-seconds" && i + 1 < argc) {
       g_max_seconds = std::stod(argv[++i]);
+    } else if (a == "--session7") {
+      g_session7 = true;
     } else if (a == "--no-pin") {
       g_no_pin = true;
     } else if (a == "--session6") {

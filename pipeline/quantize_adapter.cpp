@@ -41,6 +41,10 @@ const OptionTable<QuantizeOptions>& quantize_options_table() {
                         "separate_adjacent_cones also keeps cone pairs within this many faces (one chart) off one "
                         "grid point; 1: edge-adjacent pairs only.",
                         Range::between(1, 16))
+          .boolean("cone_separation_tied", &QuantizeOptions::cone_separation_tied,
+                   "separate_adjacent_cones: a cone pair also counts as on one grid point when the difference of "
+                   "both coordinates is determined and zero while one coordinate is still open (cones sharing an "
+                   "iso-value; S31 at 4k: 5670 -> 4206 quads).")
           .boolean("accept_collinear_faces", &QuantizeOptions::accept_collinear_faces,
                    "Zero-area uv triangles with three distinct collinear corners do not invalidate the map (angle "
                    "sums still checked; extract handles them); coincident corners and flips always do.")
@@ -167,7 +171,7 @@ void register_quantize_stage(StageRegistry& registry) {
   registry.add_codec(quantize_artifact_codec());
   StageDef s;
   s.name = "quantize";
-  s.version = 6;  // 6: near-cone, parity-first and pinned retries; 2: angle guard, cone separation, feature order, 2^(1/4) steps; 3: collinear faces
+  s.version = 7;  // 7: cone separation of tied coordinates; 6: near-cone, parity-first and pinned retries; 2: angle guard, cone separation, feature order, 2^(1/4) steps; 3: collinear faces
                   // accepted, repair untangler without the global pass; 4: local repair of a rounding,
                   // parity watch of cut translations; 5: parity repair of cut translations, retries of
                   // cone-locked faces, CPU time budget

@@ -578,8 +578,17 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
         for (const auto& [da, db] : cone_edges) {  // two adjacent cones fixed onto one grid point
           bool same = true;
           for (int k = 0; k < 2 && same; ++k) {
-            double ca = 0.0, cb = 0.0;
-            same = red.expression(var(da, k), &ca).empty() && red.expression(var(db, k), &cb).empty() && ca == cb;
+            if (opt.cone_separation_tied) {
+              // the difference is determined and zero, also when a coordinate is still open (stanford-bunny
+              // 4k: two adjacent cones on one boundary loop share their iso-value, so after rounding x
+              // equal every value of y puts them onto one grid point, and y was left open in every batch)
+              double d = 0.0;
+              same = red.reduce({{var(da, k), 1.0}, {var(db, k), -1.0}}, 0.0, &d).empty() &&
+                     std::abs(d) <= opt.integer_tolerance;
+            } else {
+              double ca = 0.0, cb = 0.0;
+              same = red.expression(var(da, k), &ca).empty() && red.expression(var(db, k), &cb).empty() && ca == cb;
+            }
           }
           if (same) {
             reject_why = "cone separation (disk vertices " + std::to_string(da) + " / " + std::to_string(db) + ")";
@@ -1020,6 +1029,28 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
       cause += os.str();
     }
     if (!cause.empty()) cause = "; non-positive faces within 3 rings of cones " + cause;
+    if (res.validity.num_bad_angle_sums > 0) {  // which vertices wind wrongly (camelhead 4k, spot 1k)
+      std::vector<double> sum(topo.num_vertices(), 0.0);
+      for (int f = 0; f < topo.num_faces(); ++f)
+        for (int c = 0; c < 3; ++c) {
+          const Vector2d p0 = x.segment<2>(2 * dv[3 * f + c]);
+          const Vector2d e1 = x.segment<2>(2 * dv[3 * f + (c + 1) % 3]) - p0;
+          const Vector2d e2 = x.segment<2>(2 * dv[3 * f + (c + 2) % 3]) - p0;
+          sum[topo.from(3 * f + c)] += std::atan2(e1.x() * e2.y() - e1.y() * e2.x(), e1.dot(e2));
+        }
+      std::ostringstream os;
+      int listed_bad = 0;
+      for (int v = 0; v < topo.num_vertices() && listed_bad < 6; ++v) {
+        if (topo.is_isolated_vertex(v)) continue;
+        const double expect = ((topo.is_boundary_vertex(v) ? 2 : 4) - p.map->vertex_index_quarters[v]) * M_PI / 2;
+        if (!(std::abs(sum[v] - expect) > 0.25 * M_PI)) continue;
+        const int hc = *topo.vertex_corners_begin(v);
+        os << (listed_bad++ ? ", " : "; wrong uv angle sums at ") << "v" << v << " (q" << p.map->vertex_index_quarters[v]
+           << ", " << std::round((sum[v] - expect) / (M_PI / 2)) << " quarter turns, at [" << x[var(dv[hc], 0)] << ", "
+           << x[var(dv[hc], 1)] << "], was [" << scale * p.target_uv[hc].x() << ", " << scale * p.target_uv[hc].y() << "])";
+      }
+      cause += os.str();
+    }
     if (faces_without_cone > 0) cause += "; " + std::to_string(faces_without_cone) + " non-positive faces away from cones";
     // The first few faces left, corner by corner: mesh vertex, cone index, feature edges at the
     // vertex, uv, and which coordinates the integers fix (F) or leave free (.) (issue 5 diagnosis).

@@ -77,6 +77,9 @@ struct QuantizeOptions {
   int feature_order_rings = 2;     // keep_feature_order: pairs within this many faces (same chart)
   int cone_separation_rings = 1;    // separate_adjacent_cones also for cone pairs within this many faces
                                     // in one chart (1: edge-adjacent pairs only, the old rule)
+  bool cone_separation_tied = true;  // separate_adjacent_cones: a pair counts as collapsed when the difference of
+                                     // both coordinates is determined and zero, not only when all four are fixed
+                                     // (stanford-bunny 4k: two adjacent boundary cones share the loop's iso-value)
   int cone_separation_retries = 2;  // same-scale retries when adjacent cones round onto one grid point
                                     // (the second-nearest integer for one coordinate of one of them)
   bool accept_collinear_faces = true;  // zero-area uv faces with three distinct collinear corners and no
