@@ -212,6 +212,21 @@ Row rsp_row(const std::string& model, int target_faces, const ProcessResult& p, 
       r.stage = "metrics";
       return r;
     }
+    // Several components: metrics.json is {components, total} (pipeline/components.h), without the
+    // whole-mesh statistics of one quad_metrics_json; the row measures the merged OBJ against the
+    // input with the code the peers are measured by, and keeps rsp-remesh's totals beside it.
+    if (r.metrics.contains("components") && r.metrics.contains("total") && !r.metrics.contains("num_faces")) {
+      const std::string input = report.value("config", Json::object()).value("input", std::string());
+      Json totals = r.metrics["total"];
+      try {
+        r.metrics = metrics_for_files(input, output, target_faces);
+        r.metrics["components_total"] = totals;
+      } catch (const std::exception& e) {
+        r.message = std::string("exit 0 but the merged output could not be measured: ") + e.what();
+        r.stage = "metrics";
+        return r;
+      }
+    }
     r.status = "ok";
     check_output_mesh(r);
     return r;

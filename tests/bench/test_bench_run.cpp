@@ -99,6 +99,26 @@ TEST_F(BenchRun, AValidQuadMeshFarOffTheInputIsNotAValidRow) {
   EXPECT_NE(bad.mesh_check.find("vertices far off the input"), std::string::npos) << bad.mesh_check;
 }
 
+TEST_F(BenchRun, SeveralComponentOutputIsMeasuredFromTheMergedMesh) {
+  // rsp-remesh's metrics.json of a multi-component input is {components, total} (no num_faces): the
+  // row measures the merged OBJ against the input instead of reporting 0 faces (abc5 before).
+  std::ofstream(at("in.obj")) << kCubeTriangles;
+  std::ofstream(at("out.obj")) << kCubeQuads;
+  std::ofstream(at("out.report.json")) << Json{{"status", "ok"}, {"config", {{"input", at("in.obj")}}}}.dump();
+  std::ofstream(at("out.metrics.json"))
+      << Json{{"components", Json::array()}, {"total", {{"num_quads", 6}, {"components_remeshed", 2}}}}.dump();
+  ProcessResult p;
+  p.started = true;
+  p.exit_code = 0;
+  const Row r = rsp_row("cube", 6, p, 60, at("out.obj"), at("log.txt"));
+  EXPECT_EQ(r.status, "ok") << r.message;
+  EXPECT_EQ(r.metrics.value("num_faces", 0), 6);
+  EXPECT_EQ(r.metrics["interior_irregular"], 8);
+  EXPECT_LT(r.metrics["hausdorff"].get<double>(), 1e-9);
+  EXPECT_EQ(r.metrics["components_total"]["components_remeshed"], 2);
+  EXPECT_TRUE(r.valid_quad_mesh) << r.mesh_check;
+}
+
 TEST_F(BenchRun, FailuresBecomeRowsWithStageAndErrorAndTheLoopGoesOn) {
   const auto bad = rsp::testing::write_bad_mesh(rsp::testing::BadMeshKind::non_manifold_edge, dir);
   std::ofstream(at("in.obj")) << kCubeTriangles;
