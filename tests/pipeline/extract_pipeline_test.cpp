@@ -192,7 +192,9 @@ TEST_F(ExtractPipelineTest, SpotOutputSatisfiesEveryInvariantWithAndWithoutSmoot
     const int src = q.vertex_source[v];
     const int qi = src >= 0 ? igm.vertex_index_quarters[src] : 0;
     if (qi != 0) ++cones_seen;
-    if (!c.on_boundary[v]) EXPECT_EQ(c.valence[v], 4 - qi) << "quad vertex " << v << " on mesh vertex " << src;
+    if (!c.on_boundary[v]) {
+      EXPECT_EQ(c.valence[v], 4 - qi) << "quad vertex " << v << " on mesh vertex " << src;
+    }
   }
   EXPECT_EQ(cones_seen, cones);
   EXPECT_GT(cones, 0);

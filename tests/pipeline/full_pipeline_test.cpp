@@ -342,12 +342,14 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
                                                  "inertia_correction", "inertia_fallback", "inertia_restart", "max_iterations",
                                                  "merit_fallback", "method", "pin_odd_cones", "prescribed_quantity",
                                                  "prescribed_value", "proximal", "regularizer", "residual_tolerance",
-                                                 "restart_dual_regularization", "second_order_correction", "stall_iterations", "stall_step",
+                                                 "restart_dual_regularization", "retry_with_sliver_flips", "second_order_correction", "stall_iterations", "stall_step",
                                                  "stall_stop_iterations", "step_expansion", "verbose"}));
   EXPECT_EQ(ro.inertia_correction, rd.inertia_correction);
   EXPECT_EQ(ro.inertia_fallback, rd.inertia_fallback);
   EXPECT_EQ(ro.inertia_restart, rd.inertia_restart);
   EXPECT_EQ(ro.early_restart, rd.early_restart);
+  EXPECT_EQ(ro.retry_with_sliver_flips, rd.retry_with_sliver_flips);
+  EXPECT_TRUE(ro.retry_with_sliver_flips);
   EXPECT_EQ(ro.dual_regularization, rd.dual_regularization);
   EXPECT_EQ(ro.restart_dual_regularization, rd.restart_dual_regularization);
   EXPECT_EQ(ro.second_order_correction, rd.second_order_correction);
@@ -391,6 +393,7 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   EXPECT_EQ(qo.parity_first_retries, qd.parity_first_retries);
   EXPECT_EQ(qo.pin_cone_feature_offsets, qd.pin_cone_feature_offsets);
   EXPECT_EQ(qo.pin_cone_feature_max_distance, qd.pin_cone_feature_max_distance);
+  EXPECT_EQ(qo.cone_separation_tied, qd.cone_separation_tied);
   Config e = pipeline::resolve_config(Json{{"version", 1}, {"target", {{"edge_length", 2.0}}}}, dir.path(), "t", registry);
   const auto qe = pipeline::quantize_options_for(e.stage_options("quantize"), e, 0.25);
   EXPECT_EQ(qe.target_faces, 0.0);
@@ -415,6 +418,8 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   EXPECT_EQ(fo.remesh_trigger_strip_rungs, fd.remesh_trigger_strip_rungs);
   EXPECT_EQ(fo.remesh_trigger_strip_angle_deg, fd.remesh_trigger_strip_angle_deg);
   EXPECT_EQ(fo.remesh_trigger_strip_gap, fd.remesh_trigger_strip_gap);
+  EXPECT_EQ(fo.remesh_putback_max_turn_deg, fd.remesh_putback_max_turn_deg);
+  EXPECT_FALSE(fo.refine_flip_slivers);  // on only in the runner's retry after a failed rsp
 
   auto error = [&](const Json& stages_json) -> std::string {
     try {
