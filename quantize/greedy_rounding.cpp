@@ -797,21 +797,21 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
   // Vertices whose uv angle sum differs from the cone index ((4 - q) pi/2 interior, (2 - q) pi/2 on
   // the boundary): the untangler only guarantees positive triangles and can move 2 pi between a cone
   // and a neighbour (seen on mambo S1); such a result is discarded.
+  // uv angle sums of the current iterate x per vertex (angle_sums.h), and their deviation from the
+  // cone index's (4 - q) pi/2 interior, (2 - q) pi/2 on the boundary.
+  auto uv_angle_sums = [&]() {
+    std::vector<Vector2d> corner_uv(3 * topo.num_faces());
+    for (int k = 0; k < 3 * topo.num_faces(); ++k) corner_uv[k] = x.segment<2>(2 * dv[k]);
+    return vertex_angle_sums(topo, corner_uv);
+  };
+  auto angle_sum_deviation = [&](const std::vector<double>& sum, int v) {
+    return sum[v] - expected_angle_sum(topo, p.map->vertex_index_quarters, v);
+  };
   auto bad_angle_sums = [&]() {
-    std::vector<double> sum(topo.num_vertices(), 0.0);
-    for (int f = 0; f < topo.num_faces(); ++f)
-      for (int c = 0; c < 3; ++c) {
-        const Vector2d p0 = x.segment<2>(2 * dv[3 * f + c]);
-        const Vector2d e1 = x.segment<2>(2 * dv[3 * f + (c + 1) % 3]) - p0;
-        const Vector2d e2 = x.segment<2>(2 * dv[3 * f + (c + 2) % 3]) - p0;
-        sum[p.map->mesh.triangles(f, c)] += std::atan2(e1.x() * e2.y() - e1.y() * e2.x(), e1.dot(e2));
-      }
+    const std::vector<double> sum = uv_angle_sums();
     int nbad = 0;
-    for (int v = 0; v < topo.num_vertices(); ++v) {
-      if (topo.is_isolated_vertex(v)) continue;
-      const double expect = ((topo.is_boundary_vertex(v) ? 2 : 4) - p.map->vertex_index_quarters[v]) * M_PI / 2;
-      nbad += std::abs(sum[v] - expect) > 0.25 * M_PI;
-    }
+    for (int v = 0; v < topo.num_vertices(); ++v)
+      nbad += !topo.is_isolated_vertex(v) && std::abs(angle_sum_deviation(sum, v)) > 0.25 * M_PI;
     return nbad;
   };
   auto run_untangler = [&]() {
@@ -943,18 +943,10 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     std::vector<int> still = non_positive();
     {  // faces at vertices whose uv angle sum is off the cone index (camelhead 4k: 0 flips, a 2 pi
        // winding moved from a -1/4 cone to its neighbour)
-      std::vector<double> sum(topo.num_vertices(), 0.0);
-      for (int f = 0; f < topo.num_faces(); ++f)
-        for (int c = 0; c < 3; ++c) {
-          const Vector2d p0 = x.segment<2>(2 * dv[3 * f + c]);
-          const Vector2d e1 = x.segment<2>(2 * dv[3 * f + (c + 1) % 3]) - p0;
-          const Vector2d e2 = x.segment<2>(2 * dv[3 * f + (c + 2) % 3]) - p0;
-          sum[topo.from(3 * f + c)] += std::atan2(e1.x() * e2.y() - e1.y() * e2.x(), e1.dot(e2));
-        }
+      const std::vector<double> sum = uv_angle_sums();
       for (int v = 0; v < topo.num_vertices(); ++v) {
         if (topo.is_isolated_vertex(v)) continue;
-        const double expect = ((topo.is_boundary_vertex(v) ? 2 : 4) - p.map->vertex_index_quarters[v]) * M_PI / 2;
-        if (std::abs(sum[v] - expect) > 0.25 * M_PI)
+        if (std::abs(angle_sum_deviation(sum, v)) > 0.25 * M_PI)
           for (const int c : topo.vertex_corners(v)) still.push_back(HalfedgeMesh::face(c));
       }
     }
@@ -1030,23 +1022,16 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     }
     if (!cause.empty()) cause = "; non-positive faces within 3 rings of cones " + cause;
     if (res.validity.num_bad_angle_sums > 0) {  // which vertices wind wrongly (camelhead 4k, spot 1k)
-      std::vector<double> sum(topo.num_vertices(), 0.0);
-      for (int f = 0; f < topo.num_faces(); ++f)
-        for (int c = 0; c < 3; ++c) {
-          const Vector2d p0 = x.segment<2>(2 * dv[3 * f + c]);
-          const Vector2d e1 = x.segment<2>(2 * dv[3 * f + (c + 1) % 3]) - p0;
-          const Vector2d e2 = x.segment<2>(2 * dv[3 * f + (c + 2) % 3]) - p0;
-          sum[topo.from(3 * f + c)] += std::atan2(e1.x() * e2.y() - e1.y() * e2.x(), e1.dot(e2));
-        }
+      const std::vector<double> sum = uv_angle_sums();
       std::ostringstream os;
       int listed_bad = 0;
       for (int v = 0; v < topo.num_vertices() && listed_bad < 6; ++v) {
         if (topo.is_isolated_vertex(v)) continue;
-        const double expect = ((topo.is_boundary_vertex(v) ? 2 : 4) - p.map->vertex_index_quarters[v]) * M_PI / 2;
-        if (!(std::abs(sum[v] - expect) > 0.25 * M_PI)) continue;
+        const double deviation = angle_sum_deviation(sum, v);
+        if (!(std::abs(deviation) > 0.25 * M_PI)) continue;
         const int hc = *topo.vertex_corners_begin(v);
         os << (listed_bad++ ? ", " : "; wrong uv angle sums at ") << "v" << v << " (q" << p.map->vertex_index_quarters[v]
-           << ", " << std::round((sum[v] - expect) / (M_PI / 2)) << " quarter turns, at [" << x[var(dv[hc], 0)] << ", "
+           << ", " << std::round(deviation / (M_PI / 2)) << " quarter turns, at [" << x[var(dv[hc], 0)] << ", "
            << x[var(dv[hc], 1)] << "], was [" << scale * p.target_uv[hc].x() << ", " << scale * p.target_uv[hc].y() << "])";
       }
       cause += os.str();
