@@ -170,6 +170,18 @@ std::unique_ptr<RealKkt> make_real_kkt(int n, double theta_proximal = -1.0) {
   return s;
 }
 
+// x uniform from u, multipliers 1e-3 u (drawn in this order from rng): H ~ H_Phi, positive definite
+// on ker B (the inertia and lagged-factorization tests; they draw large multipliers from rng next).
+stages::rsp_detail::State small_multiplier_state(const stages::rsp_detail::KktProblem& kkt, std::mt19937& rng,
+                                                 std::uniform_real_distribution<double>& u) {
+  stages::rsp_detail::State st;
+  st.x = VectorXd::Zero(kkt.num_variables());
+  st.lambda = VectorXd::Zero(kkt.num_residual_rows() + kkt.num_linear_rows());
+  for (int i = 0; i < st.x.size(); ++i) st.x[i] = u(rng);
+  for (int i = 0; i < st.lambda.size(); ++i) st.lambda[i] = 1e-3 * u(rng);
+  return st;
+}
+
 TEST(RspKktSolver, SchurAndLdltAgreeOnTheRealKktAtZeroAndRandomStates) {
   auto s = make_real_kkt(6);
   stages::rsp_detail::KktProblem& kkt = *s->kkt;
@@ -232,11 +244,7 @@ TEST(RspKktSolver, InertiaTestAcceptsMinimumStepsAndRejectsSaddleSteps) {
   stages::rsp_detail::KktProblem& kkt = *s->kkt;
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-0.5, 0.5);
-  stages::rsp_detail::State st;
-  st.x = VectorXd::Zero(kkt.num_variables());
-  st.lambda = VectorXd::Zero(kkt.num_residual_rows() + kkt.num_linear_rows());
-  for (int i = 0; i < st.x.size(); ++i) st.x[i] = u(rng);
-  for (int i = 0; i < st.lambda.size(); ++i) st.lambda[i] = 1e-3 * u(rng);
+  stages::rsp_detail::State st = small_multiplier_state(kkt, rng, u);
   kkt.evaluate(st);
   KktSolver solver(KktMethod::schur);
   {  // small multipliers: H ~ H_Phi, positive definite on ker B: accepted, and an exact solve
@@ -373,11 +381,7 @@ TEST(RspKktSolver, LaggedFactorizationSolvesToTheToleranceAndKeepsTheInertiaTest
   stages::rsp_detail::KktProblem& kkt = *s->kkt;
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-0.5, 0.5);
-  stages::rsp_detail::State st;
-  st.x = VectorXd::Zero(kkt.num_variables());
-  st.lambda = VectorXd::Zero(kkt.num_residual_rows() + kkt.num_linear_rows());
-  for (int i = 0; i < st.x.size(); ++i) st.x[i] = u(rng);
-  for (int i = 0; i < st.lambda.size(); ++i) st.lambda[i] = 1e-3 * u(rng);
+  stages::rsp_detail::State st = small_multiplier_state(kkt, rng, u);
   auto& tot = stages::rsp_detail::kkt_solver_totals();
   KktSolver solver(KktMethod::schur);
   solver.set_reuse_budget(30);

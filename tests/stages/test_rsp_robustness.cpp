@@ -277,6 +277,21 @@ TEST(RspRobustness, MamboVertexAndFaceOrderIndependenceWithFeatures) {
   EXPECT_LT(dtheta, 1e-8);
 }
 
+// u, v uniform from `unit` (drawn in this order from rng), theta 0: the start of the M2 tests below.
+std::vector<double> random_uv_start(int nv, int nf, std::mt19937& rng, std::uniform_real_distribution<double>& unit) {
+  std::vector<double> x0(2 * nv + nf, 0.0);
+  for (int k = 0; k < 2 * nv; ++k) x0[k] = unit(rng);
+  return x0;
+}
+
+// Largest difference of u, v and of theta modulo 2 pi between two solutions of one mesh.
+double max_difference_mod_2pi(const RspSolution& s, const RspSolution& ref) {
+  double d = 0;
+  for (size_t i = 0; i < ref.u.size(); ++i) d = std::max({d, std::abs(s.u[i] - ref.u[i]), std::abs(s.v[i] - ref.v[i])});
+  for (size_t f = 0; f < ref.theta.size(); ++f) d = std::max(d, std::abs(core::wrap_angle(s.theta[f] - ref.theta[f])));
+  return d;
+}
+
 // Paper 6.2 / Fig. 21 with random u, v in [-1, 1] and theta = 0 (the start of rsp_census --random-start):
 // the solve reaches the zero start's solution. Measured (session 8): seeds 3 / 4 / 7 converge in 24 its
 // with the authors' step rule, max difference 1.4e-13 / 2.3e-11 / 1.5e-13 (zero start: 10 its).
@@ -287,14 +302,11 @@ TEST(RspRobustness, MamboInitializationIndependenceRandomUV) {
   const int nv = a.topo.num_vertices(), nf = a.topo.num_faces();
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::vector<double> x0(2 * nv + nf, 0.0);
-  for (int k = 0; k < 2 * nv; ++k) x0[k] = unit(rng);
+  const std::vector<double> x0 = random_uv_start(nv, nf, rng, unit);
   RspOptions o;
   o.throw_on_failure = false;
   const RspSolution s = stages::solve_rsp(a.topo, a.geom, a.field, a.fm.edge_constrained, o, {}, x0);
-  double d = 0;
-  for (int i = 0; i < nv; ++i) d = std::max({d, std::abs(s.u[i] - a.sol.u[i]), std::abs(s.v[i] - a.sol.v[i])});
-  for (int f = 0; f < nf; ++f) d = std::max(d, std::abs(core::wrap_angle(s.theta[f] - a.sol.theta[f])));
+  const double d = max_difference_mod_2pi(s, a.sol);
   std::printf("  M2 random u, v (theta 0): converged %d, %d its (%d merit steps, %d attempts), Phi %.10g vs zero start "
               "%.10g (%d its), max diff %.2e\n", s.converged, s.iterations, s.merit_steps, s.attempts, s.objective,
               a.sol.objective, a.sol.iterations, d);
@@ -329,15 +341,12 @@ TEST(RspRobustness, DISABLED_MamboInitializationIndependence) {
   const int nv = a.topo.num_vertices(), nf = a.topo.num_faces();
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::vector<double> x0(2 * nv + nf);
-  for (int k = 0; k < 2 * nv; ++k) x0[k] = unit(rng);
+  std::vector<double> x0 = random_uv_start(nv, nf, rng, unit);
   for (int f = 0; f < nf; ++f) x0[2 * nv + f] = a.field.face_fixed[f] ? 0.0 : M_PI * unit(rng);
   RspOptions o;
   o.throw_on_failure = false;
   const RspSolution s = stages::solve_rsp(a.topo, a.geom, a.field, a.fm.edge_constrained, o, {}, x0);
-  double d = 0;
-  for (int i = 0; i < nv; ++i) d = std::max({d, std::abs(s.u[i] - a.sol.u[i]), std::abs(s.v[i] - a.sol.v[i])});
-  for (int f = 0; f < nf; ++f) d = std::max(d, std::abs(core::wrap_angle(s.theta[f] - a.sol.theta[f])));
+  const double d = max_difference_mod_2pi(s, a.sol);
   std::printf("  M2 random start: converged %d, %d its (%d merit steps), Phi %.10g vs zero start %.10g (%d its), "
               "max diff %.2e\n", s.converged, s.iterations, s.merit_steps, s.objective, a.sol.objective,
               a.sol.iterations, d);
