@@ -61,6 +61,10 @@ void print_stage(const StageRecord& r, const StageDef* def) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "%-12s %9.3f s  %s", r.stage.c_str(), r.seconds, r.cached ? "(cached)" : "(computed)");
   std::string line = buf;
+  if (r.failed_attempt_seconds > 0.0) {  // rsp.retry_with_sliver_flips: the failed first attempt's time
+    std::snprintf(buf, sizeof buf, " (+%.3f s in the failed first attempt)", r.failed_attempt_seconds);
+    line += buf;
+  }
   if (r.component >= 0)  // one connected component's run (pipeline/components.h)
     line = "[component " + std::to_string(r.component) + "/" + std::to_string(r.num_components) + "] " + line;
   std::string extra = summary_text(r.stage, r.summary);

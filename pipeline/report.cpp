@@ -18,6 +18,7 @@ Json stage_records_json(const std::vector<StageRecord>& records) {
   for (const auto& r : records) {
     Json s = {{"stage", r.stage}, {"key", r.key}, {"cached", r.cached}, {"seconds", r.seconds},
               {"summary", r.summary}};
+    if (r.failed_attempt_seconds > 0.0) s["failed_attempt_seconds"] = r.failed_attempt_seconds;
     if (!r.note.empty()) s["note"] = r.note;
     stages.push_back(s);
   }
@@ -41,9 +42,11 @@ Json success_report(const Config& config, const RunResult& result) {
     Json comps = Json::array();
     for (const auto& c : result.components) {
       Json cs = Json::array();
-      for (const auto& r : c.stages)
+      for (const auto& r : c.stages) {
         cs.push_back({{"stage", r.stage}, {"key", r.key}, {"cached", r.cached}, {"seconds", r.seconds},
                       {"summary", r.summary}});
+        if (r.failed_attempt_seconds > 0.0) cs.back()["failed_attempt_seconds"] = r.failed_attempt_seconds;
+      }
       Json one = {{"component", c.index},
                        {"status", c.status},
                        {"faces", c.faces},

@@ -151,6 +151,7 @@ struct Chain {
       artifacts[i] = s.run(ctx);
       RSP_ASSERT(artifacts[i] != nullptr, "stage " << s.name << " returned no artifact");
     } catch (const std::exception& e) {
+      rec.seconds = seconds_since(t0);  // the failed attempt's time (run_with_retry reports it)
       throw stage_error_of(s, e, context);
     }
     rec.cached = false;
@@ -212,6 +213,9 @@ struct Chain {
         throw;
       const int rsp_index = registry.stage_index("rsp");
       const double failed_seconds = recs[rsp_index].seconds;
+      std::vector<double> failed_attempt(recs.size(), 0.0);  // what the first attempt computed, per stage
+      for (int i = from; i <= rsp_index; ++i)
+        if (!recs[i].cached) failed_attempt[i] = recs[i].seconds;
       const std::string first_error = e.what();
       core::log_warn(first_error + "; running features again with refine_flip_slivers = true, then the stages "
                                    "after it (rsp.retry_with_sliver_flips)");
@@ -220,10 +224,11 @@ struct Chain {
         artifacts[i].reset();
         replace[i] = false;
         recs[i] = StageRecord{};
+        recs[i].failed_attempt_seconds = failed_attempt[i];
       }
       make_keys(from);
       char secs[32];
-      std::snprintf(secs, sizeof secs, "%.1f", failed_seconds);
+      std::snprintf(secs, sizeof secs, "%.2f", failed_seconds);
       recs[from].note = "re-run with refine_flip_slivers = true after rsp failed (rsp.retry_with_sliver_flips; "
                         "first attempt: " + first_error + ")";
       recs[rsp_index].note = std::string("second attempt (features.refine_flip_slivers = true); the first failed "
@@ -418,6 +423,7 @@ RunResult run_pipeline(const Config& config, const StageRegistry& registry, cons
       cr.stages.push_back(r);
       comp_keys[i].push_back(r.key);
       totals[i].seconds += r.seconds;
+      totals[i].failed_attempt_seconds += r.failed_attempt_seconds;
       totals[i].cached = totals[i].cached && r.cached;
       totals[i].summary["components"].push_back({{"component", p.index}, {"summary", r.summary}});
     }

@@ -23,6 +23,7 @@ struct StageRecord {
   std::string key;          // cache key (64 hex characters)
   bool cached = false;      // true: valid entry found, nothing computed
   double seconds = 0.0;     // compute time, or cache check time when cached
+  double failed_attempt_seconds = 0.0;  // compute time of a failed first attempt (rsp.retry_with_sliver_flips), not in seconds
   std::string cache_dir;    // entry directory; empty when the cache is disabled or unwritable
   std::string note;         // e.g. "corrupt cache entry (file mesh.bin does not match its SHA-256); recomputed"
   Json summary;             // facts reported by the stage (counts, area, warnings)

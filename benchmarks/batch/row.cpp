@@ -172,7 +172,9 @@ Row rsp_row(const std::string& model, int target_faces, const ProcessResult& p, 
     if (auto st = report.find("stages"); st != report.end() && st->is_array())
       for (const auto& s : *st)
         if (s.contains("stage") && s.contains("seconds")) {
-          r.stage_seconds.emplace_back(s["stage"].get<std::string>(), s["seconds"].get<double>());
+          // a failed first attempt (rsp.retry_with_sliver_flips) is time spent in the stage too
+          r.stage_seconds.emplace_back(s["stage"].get<std::string>(),
+                                       s["seconds"].get<double>() + s.value("failed_attempt_seconds", 0.0));
           r.cached_stages += s.value("cached", false) ? 1 : 0;
           const Json sum = s.value("summary", Json::object());
           auto copy = [&](const char* from, const char* to) {

@@ -143,6 +143,9 @@ TEST_F(CliFullPipelineTest, FailingStageExits1WithAFailureReport) {
       << rep.dump(2);
   EXPECT_NE(rep["message"].get<std::string>().find("after a retry with features.refine_flip_slivers"),
             std::string::npos);
+  // The first attempt's features time is kept beside the retry's.
+  EXPECT_GT(rep["stages"][1].value("failed_attempt_seconds", 0.0), 0.0) << rep.dump(2);
+  EXPECT_FALSE(rep["stages"][0].contains("failed_attempt_seconds"));  // load ran once
 }
 
 TEST_F(CliFullPipelineTest, UntilRunWritesAnOkReportOfTheStagesItRan) {

@@ -3,7 +3,9 @@
 // stand-in stages named features and rsp (the real solve takes minutes to fail on cheburashka).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/error.h"
@@ -28,6 +30,8 @@ struct FakeRspOptions {
   bool retry_with_sliver_flips = true;
   bool fail_always = false;  // fail even when the features ran with the flips
 };
+
+constexpr int kFailingRspMilliseconds = 20;  // how long the stand-in rsp works before it fails
 
 // What the stand-in stages saw, in call order.
 std::vector<bool>& features_calls() {
@@ -86,7 +90,10 @@ void register_fake_rsp(pipeline::StageRegistry& registry) {
     pipeline::MeshArtifact m = pipeline::artifact_value<pipeline::MeshArtifact>(ctx.inputs.at(1), "features");
     const bool flipped = m.transform.scale > 1.5 * loaded.transform.scale;
     rsp_calls().push_back(flipped);
-    if (o.fail_always || !flipped) throw core::Error(core::ErrorCode::stage_failed, "rsp: stand-in stall");
+    if (o.fail_always || !flipped) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(kFailingRspMilliseconds));  // a measurable attempt
+      throw core::Error(core::ErrorCode::stage_failed, "rsp: stand-in stall");
+    }
     m.transform = loaded.transform;
     return pipeline::make_artifact(std::move(m));
   };
@@ -124,6 +131,11 @@ TEST_F(RspRetryTest, FailedRspRunsFeaturesAgainWithTheFlipsAndSucceeds) {
   EXPECT_NE(r.stages[1].note.find("stand-in stall"), std::string::npos);
   EXPECT_EQ(r.stages[1].summary["flips"], true);
   EXPECT_NE(r.stages[2].note.find("second attempt"), std::string::npos) << r.stages[2].note;
+  EXPECT_EQ(r.stages[2].note.find("after 0.00 s"), std::string::npos) << r.stages[2].note;
+  // The failed first attempt's compute time is kept beside the retry's (stage tables, rsp-bench rows).
+  EXPECT_GE(r.stages[2].failed_attempt_seconds, 0.9 * kFailingRspMilliseconds / 1000.0);
+  EXPECT_GT(r.stages[1].failed_attempt_seconds, 0.0);
+  EXPECT_EQ(r.stages[0].failed_attempt_seconds, 0.0);  // load ran once
   EXPECT_TRUE(r.output_written);
   // Failures are not cached, the retry's artifacts are: a second run recomputes the failing first
   // rsp attempt only and serves features (both) and the second rsp from the cache.
