@@ -48,6 +48,11 @@ const OptionTable<FeaturesStageOptions>& features_options_table() {
                   "this (degrees), the sharp one of them is unflagged (aligning both is nearly infeasible); 0 "
                   "disables.",
                   Range::between(0.0, 89.0))
+          .number("remesh_cusp_angle_deg", &FeaturesOptions::remesh_cusp_angle_deg,
+                  "Cusp angle on a mesh remeshed for its slivers (remesh trigger slivers, the second pass): the "
+                  "larger of this and cusp_angle_deg (the remesher widens narrow sectors: abc5's 1.4-degree horn "
+                  "tips leave 15-17 degree sectors, where rsp failed); 0: cusp_angle_deg.",
+                  Range::between(0.0, 89.0))
           .boolean("cusp_drop_branch", &FeaturesOptions::cusp_drop_branch,
                    "At a cusp, unflag the whole branch of the dropped edge up to its next junction or curve end "
                    "(no dangling curve end; measured: S5 and S9 converge, S26 no longer does), else only the edge.")
@@ -95,9 +100,10 @@ const OptionTable<FeaturesStageOptions>& features_options_table() {
               {{"off", stages::FeaturesRemesh::off}, {"auto", stages::FeaturesRemesh::automatic},
                {"on", stages::FeaturesRemesh::on}},
               "Feature-preserving isotropic remeshing (CGAL) before the refinement: kept sharp edges, boundary "
-              "and feature corners are preserved, vertices are projected onto the input. auto: only when more "
+              "and feature corners are preserved, vertices are projected onto the input. auto: when more "
               "than remesh_trigger_fraction of the faces have a corner below remesh_trigger_angle_deg (raw CAD "
-              "tessellations); not with user feature edges (auto skips, on is an error).")
+              "tessellations), on narrow converging strips (remesh_trigger_strip_*) or on many midpoint splits "
+              "between curves (remesh_trigger_split_*); not with user feature edges (auto skips, on is an error).")
           .integer<int>("remesh_faces", &FeaturesOptions::remesh_faces,
                         "Target triangle count of the remeshing of the whole input (a connected component gets its "
                         "area share, at least 500).",
@@ -129,6 +135,19 @@ const OptionTable<FeaturesStageOptions>& features_options_table() {
                   "Narrow-strip trigger: a strip edge counts when it is at most this many mean curve-edge lengths "
                   "long.",
                   Range::greater_than(0.0))
+          .number("remesh_trigger_split_fraction", &FeaturesOptions::remesh_trigger_split_fraction,
+                  "remesh = auto: also remesh when the refinement would make more midpoint splits (free edges "
+                  "joining two curve vertices), not counting those at a feature corner, than this fraction of the "
+                  "constrained edges (MAMBO M8 0.27, M9 0.32, other MAMBO models <= 0.02); 0: off.",
+                  Range::at_least(0.0))
+          .integer<int>("remesh_trigger_split_corners", &FeaturesOptions::remesh_trigger_split_corners,
+                        "Midpoint-split trigger: and at least this many such free edges end at a feature corner "
+                        "(M8 8, M9 0); 0: the fraction alone.",
+                        Range::at_least(0))
+          .number("remesh_split_min_face_ratio", &FeaturesOptions::remesh_split_min_face_ratio,
+                  "Midpoint-split trigger: the remesh target is at least this many triangles per input triangle "
+                  "(never coarser than the input; M8: 42400 -> 47280 faces); 0: remesh_faces alone.",
+                  Range::between(0.0, 100.0))
           .boolean("write_debug_obj", &O::write_debug_obj,
                    "Also store features.obj (mesh, curves as l lines, corners as p records, user units) in "
                    "the cache entry; its path is printed.");
@@ -157,7 +176,7 @@ void register_features_stage(StageRegistry& registry) {
   registry.add_codec(feature_mesh_artifact_codec());
   StageDef s;
   s.name = "features";
-  s.version = 9;  // 9: curve put-back only where the input curve is fine (remesh_putback_max_turn_deg); 8: narrow-strip remesh trigger; 7: remeshed curve vertices put back onto the input curves; 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming;
+  s.version = 10;  // 10: midpoint-split remesh trigger (at the input density), remesh_cusp_angle_deg after a slivers remesh; 9: curve put-back only where the input curve is fine (remesh_putback_max_turn_deg); 8: narrow-strip remesh trigger; 7: remeshed curve vertices put back onto the input curves; 2: narrow feature sectors refined to >= 4 faces; 3: cap flips; 4: cusp trimming;
                   // 5: junction cusp trimming, refinement flip / apex options; 6: remeshing of sliver inputs
   s.options = &features_options_table();
   s.inputs = {"load"};
@@ -211,6 +230,9 @@ void register_features_stage(StageRegistry& registry) {
                    {"faces", r.num_output_faces},
                    {"remeshed", r.remeshed},
                    {"remesh_trigger", r.remesh_trigger},
+                   {"trigger_midpoint_splits", r.trigger_midpoint_splits},
+                   {"trigger_constrained_edges", r.trigger_constrained_edges},
+                   {"trigger_corner_strip_edges", r.trigger_corner_strip_edges},
                    {"strip_longest_run", r.strip_longest_run},
                    {"strip_converging_rungs", r.strip_converging_rungs},
                    {"sliver_fraction", r.sliver_fraction},

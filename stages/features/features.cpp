@@ -115,12 +115,58 @@ void filter_sharp_networks(const core::Mesh& mesh, const core::HalfedgeMesh& top
 
 namespace {
 
+// Third auto trigger (FeaturesOptions::remesh_trigger_split_fraction): the refinement of the input splits
+// more than `fraction` free edges per constrained edge away from feature corners (parallel curves one
+// triangle apart), and at least min_corner_edges such edges end at a corner (the strips reach corners).
+// Splits at corners are not counted in the fraction: short noisy curves (spot without the noise filter: 37
+// of 42) and the coarsest cube (all 6) have theirs there. 0 disables.
+bool split_trigger_fires(int midpoint_splits, int constrained_edges, int corner_edges, double fraction,
+                         int min_corner_edges) {
+  return fraction > 0.0 && constrained_edges > 0 && midpoint_splits - corner_edges > fraction * constrained_edges &&
+         corner_edges >= min_corner_edges;
+}
+
+// Free interior edges whose two end points lie on constrained edges and one of which is a feature corner
+// (the refinement splits them at their midpoints: a one-triangle strip that reaches a corner).
+int corner_strip_edges(const core::HalfedgeMesh& topo, const std::vector<char>& constrained,
+                       const std::vector<int>& corners) {
+  std::vector<char> on_curve(topo.num_vertices(), 0), corner(topo.num_vertices(), 0);
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (constrained[e]) on_curve[topo.from(topo.edge_h0(e))] = on_curve[topo.to(topo.edge_h0(e))] = 1;
+  for (int v : corners) corner[v] = 1;
+  int count = 0;
+  for (int e = 0; e < topo.num_edges(); ++e) {
+    if (constrained[e] || topo.is_boundary_edge(e)) continue;
+    const int a = topo.from(topo.edge_h0(e)), b = topo.to(topo.edge_h0(e));
+    count += on_curve[a] && on_curve[b] && (corner[a] || corner[b]);
+  }
+  return count;
+}
+
+// Its remesh target: remesh_faces, but at least ratio x the input's triangles (never coarser than the input).
+int split_trigger_remesh_faces(int remesh_faces, int input_faces, double ratio) {
+  return std::max(remesh_faces, static_cast<int>(std::ceil(ratio * input_faces)));
+}
+
+// What fired the auto remesh (the input mesh's measures; zero for the triggers that do not use them).
+struct RemeshTrigger {
+  explicit RemeshTrigger(std::string trigger, const StripStats& strip_stats = {})
+      : name(std::move(trigger)), strips(strip_stats) {}
+  std::string name;              // FeaturesReport::remesh_trigger
+  StripStats strips;             // narrow_strips
+  int midpoint_splits = 0;       // midpoint_splits: the refinement's count on the input
+  int constrained_edges = 0;     // ... and the constrained edges it refers to
+  int corner_edges = 0;          // ... and the free edges between curve vertices that end at a corner
+};
+
 // features.remesh: a first pass (cap flips, dihedral test, noise filter; no cusp trimming, curve dropping
 // or refinement) gives the constraints, the remesher resamples the surface around them, and the second
 // pass runs cusp trimming, curve dropping and the refinement on the remeshed mesh with exactly those
 // constraints (feature_remesh.h). Detection counts in the report are the first pass's (input mesh).
 FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOptions& options, double slivers,
-                                     const std::string& trigger, const StripStats& strips, FeaturesReport* report) {
+                                     const RemeshTrigger& why, FeaturesReport* report) {
+  const std::string& trigger = why.name;
+  const StripStats& strips = why.strips;
   const auto t0 = std::chrono::steady_clock::now();
   FeaturesOptions first = options;
   first.remesh = FeaturesRemesh::off;
@@ -149,6 +195,9 @@ FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOpti
   second.use_given_sharp_edges = true;
   second.given_sharp_edges = std::move(remeshed.constrained_edges);
   second.flip_obtuse_angle_deg = 180.0;
+  // The remesher widens narrow sectors' first rings (FeaturesOptions::remesh_cusp_angle_deg).
+  if (trigger == "slivers" && options.cusp_angle_deg > 0.0)
+    second.cusp_angle_deg = std::max(options.cusp_angle_deg, options.remesh_cusp_angle_deg);
   second.log_summary = false;
   FeaturesReport rep;
   FeatureMesh fm = detect_features(remeshed.mesh, second, &rep);
@@ -168,6 +217,9 @@ FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOpti
   rep.remesh_trigger = trigger;
   rep.strip_longest_run = strips.longest_run;
   rep.strip_converging_rungs = strips.converging_rungs;
+  rep.trigger_midpoint_splits = why.midpoint_splits;
+  rep.trigger_constrained_edges = why.constrained_edges;
+  rep.trigger_corner_strip_edges = why.corner_edges;
   rep.sliver_fraction = slivers;
   rep.num_remesh_faces = remeshed.mesh.num_faces();
   rep.remesh_max_distance = remeshed.max_distance;
@@ -180,6 +232,10 @@ FeatureMesh detect_features_remeshed(const core::Mesh& input, const FeaturesOpti
   if (trigger == "narrow_strips")
     os << "a run of " << strips.longest_run << " narrow strip edges between curves meeting at >= "
        << options.remesh_trigger_strip_angle_deg << " deg";
+  else if (trigger == "midpoint_splits")
+    os << "the refinement would split " << why.midpoint_splits << " free edges between curve vertices, "
+       << why.corner_edges << " of them at feature corners; the others are more than " << options.remesh_trigger_split_fraction
+       << " of the " << why.constrained_edges << " constrained edges; target " << options.remesh_faces << " faces";
   else if (trigger == "on")
     os << "features.remesh = on";
   else
@@ -219,6 +275,8 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     throw Error(ErrorCode::bad_config, "features.noise_angle_fraction must be in [0, 1]");
   if (!(options.cusp_angle_deg >= 0.0 && options.cusp_angle_deg < 90.0))
     throw Error(ErrorCode::bad_config, "features.cusp_angle_deg must be in [0, 90)");
+  if (!(options.remesh_cusp_angle_deg >= 0.0 && options.remesh_cusp_angle_deg < 90.0))
+    throw Error(ErrorCode::bad_config, "features.remesh_cusp_angle_deg must be in [0, 90)");
   if (!(options.cusp_trim_width >= 0.0))
     throw Error(ErrorCode::bad_config, "features.cusp_trim_width must be >= 0");
   if (!(options.corner_turn_angle_deg >= 0.0))
@@ -243,6 +301,12 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     throw Error(ErrorCode::bad_config, "features.remesh_trigger_strip_angle_deg must be in [0, 90]");
   if (!(options.remesh_trigger_strip_gap > 0.0))
     throw Error(ErrorCode::bad_config, "features.remesh_trigger_strip_gap must be > 0");
+  if (!(options.remesh_trigger_split_fraction >= 0.0))
+    throw Error(ErrorCode::bad_config, "features.remesh_trigger_split_fraction must be >= 0");
+  if (!(options.remesh_trigger_split_corners >= 0))
+    throw Error(ErrorCode::bad_config, "features.remesh_trigger_split_corners must be >= 0");
+  if (!(options.remesh_split_min_face_ratio >= 0.0 && options.remesh_split_min_face_ratio <= 100.0))
+    throw Error(ErrorCode::bad_config, "features.remesh_split_min_face_ratio must be in [0, 100]");
   double slivers = 0.0;
   // The narrow-strip trigger (auto only) is tested below, once the constraints are final.
   bool strip_trigger = false;
@@ -253,9 +317,9 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
                                          "vertex ids refer to the input mesh); set features.remesh to off or auto");
     slivers = sliver_fraction(input, options.remesh_trigger_angle_deg);
     if (options.remesh == FeaturesRemesh::on)
-      return detect_features_remeshed(input, options, slivers, "on", StripStats{}, report);
+      return detect_features_remeshed(input, options, slivers, RemeshTrigger{"on"}, report);
     if (!has_user && slivers > options.remesh_trigger_fraction)
-      return detect_features_remeshed(input, options, slivers, "slivers", StripStats{}, report);
+      return detect_features_remeshed(input, options, slivers, RemeshTrigger{"slivers"}, report);
     strip_trigger = !has_user;
   }
   FeaturesReport rep;
@@ -374,14 +438,15 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     if (rep.num_dropped_edges > 0) compute_feature_curves(fm, options.corner_turn_angle_deg);
   }
 
+  StripStats strips;
   if (strip_trigger) {
     // Second auto trigger (feature_strips.h): on the constraints the refinement would get.
-    const StripStats strips = narrow_strip_stats(mesh, topo, fm.edge_constrained, options.remesh_trigger_strip_angle_deg,
-                                                 options.remesh_trigger_strip_gap);
+    strips = narrow_strip_stats(mesh, topo, fm.edge_constrained, options.remesh_trigger_strip_angle_deg,
+                                options.remesh_trigger_strip_gap);
     rep.strip_longest_run = strips.longest_run;
     rep.strip_converging_rungs = strips.converging_rungs;
     if (options.remesh_trigger_strip_rungs > 0 && strips.longest_run >= options.remesh_trigger_strip_rungs)
-      return detect_features_remeshed(input, options, slivers, "narrow_strips", strips, report);
+      return detect_features_remeshed(input, options, slivers, RemeshTrigger{"narrow_strips", strips}, report);
   }
 
   std::vector<Pair> constrained;
@@ -396,6 +461,25 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
     ro.flip_max_dihedral_deg = options.refine_flip_max_dihedral_deg;
     ro.flip_below_angle_deg = options.refine_flip_below_angle_deg;
     RefineResult refined = refine_for_constraints(mesh, constrained, ro);
+    if (strip_trigger) {
+      // Third auto trigger: parallel curves one triangle apart (remesh_trigger_split_fraction). The remesh
+      // keeps at least the input's density (remesh_split_min_face_ratio).
+      rep.trigger_midpoint_splits = refined.midpoint_splits;
+      rep.trigger_constrained_edges = static_cast<int>(constrained.size());
+      rep.trigger_corner_strip_edges = corner_strip_edges(topo, fm.edge_constrained, fm.feature_corners);
+      if (split_trigger_fires(refined.midpoint_splits, rep.trigger_constrained_edges, rep.trigger_corner_strip_edges,
+                              options.remesh_trigger_split_fraction, options.remesh_trigger_split_corners)) {
+        FeaturesOptions denser = options;
+        denser.remesh_faces = split_trigger_remesh_faces(options.remesh_faces, input.num_faces(),
+                                                         options.remesh_split_min_face_ratio);
+        RemeshTrigger why{"midpoint_splits"};
+        why.strips = strips;
+        why.midpoint_splits = refined.midpoint_splits;
+        why.constrained_edges = rep.trigger_constrained_edges;
+        why.corner_edges = rep.trigger_corner_strip_edges;
+        return detect_features_remeshed(input, denser, slivers, why, report);
+      }
+    }
     rep.num_barycentre_splits = refined.barycentre_splits;
     rep.num_midpoint_splits = refined.midpoint_splits;
     rep.num_wedge_splits = refined.wedge_splits;
@@ -429,6 +513,10 @@ FeatureMesh detect_features(const core::Mesh& input, const FeaturesOptions& opti
      << rep.num_dropped_curves << " dropped), " << rep.num_feature_corners << " corners, "
      << rep.num_barycentre_splits << " barycentre + " << rep.num_midpoint_splits
      << " midpoint + " << rep.num_wedge_splits << " wedge splits, " << rep.num_sliver_flips << " sliver flips, " << rep.num_output_faces << " faces (" << rep.seconds << " s)";
+  if (strip_trigger && options.refine)
+    os << "; not remeshed: longest narrow strip run " << rep.strip_longest_run << ", " << rep.trigger_midpoint_splits
+       << " midpoint splits for " << rep.trigger_constrained_edges << " constrained edges (" << rep.trigger_corner_strip_edges
+       << " at corners)";
   if (options.log_summary) core::log_info(os.str());
   if (report) *report = rep;
   return fm;

@@ -37,6 +37,15 @@ struct FeaturesOptions {
   // beside the other one instead of meeting it tangentially (a near-0-degree sector makes the aligned
   // rsp constraints nearly infeasible). 0 disables.
   double cusp_angle_deg = 15.0;
+  // Cusp angle on a mesh remeshed for its slivers (remesh trigger "slivers", raw CAD tessellations; the
+  // second pass): the remesher's near-equilateral triangles widen a narrow sector's first ring (abc5:
+  // 1.4-degree horn tips measure 9.6-14.8 deg after
+  // remeshing, and the sectors left at the tips' junctions 15.1-16.9 deg; the five rods with such a
+  // sector needed 23-59 rsp its or failed, the five without converged in 5). The larger of this and
+  // cusp_angle_deg is used there (measured: abc5 all ten rods 5-7 its at 18; abc3 / abc6 / abc8 / abc9
+  // unchanged; not for the other triggers: M4's remeshed features change at 18); 0 (or cusp_angle_deg = 0):
+  // cusp_angle_deg.
+  double remesh_cusp_angle_deg = 18.0;
   // At a cusp, unflag the whole branch of the dropped edge up to its next junction or curve end, so
   // no curve is left dangling (measured: S5 and S9 converge in 9 and 7 its, but 224 / 244 sharp edges
   // are unflagged, and S26 no longer converges; hence off by default).
@@ -106,6 +115,23 @@ struct FeaturesOptions {
   int remesh_trigger_strip_rungs = 3;
   double remesh_trigger_strip_angle_deg = 8.5;
   double remesh_trigger_strip_gap = 1.6;
+  // Third auto trigger, parallel curves one triangle apart (issue 8, MAMBO M8): remesh when the refinement
+  // would split more free edges joining two curve vertices (midpoint splits), not counting those that end
+  // at a feature corner, than this fraction of the constrained edges; 0 disables. The remesher then puts
+  // vertices between the curves (M8: 310 -> 19 midpoint splits; rsp 11 its instead of a timeout).
+  // Measured (session 9, default config; splits away from corners / constrained edges): M8 302 / 1110 =
+  // 0.27, M9 0.32, cheburashka 0.07, mambo_B0_surface 0.06, fandisk 0.03, every other non-remeshed MAMBO
+  // model <= 0.02, organic meshes 0 (no curves); spot without the noise filter 5 / 73, the 12-triangle cube 0.
+  double remesh_trigger_split_fraction = 0.2;
+  // ... and at least this many of those free edges end at a feature corner (the strips reach corners, where
+  // the frames must turn across them: M8 8; M9, whose 200 splits lie between parallel curves away from
+  // corners, 0: M9 converges unremeshed (69 + 31 its) but failed when remeshed at its density and needed
+  // the pipeline retry, 14 its). 0: the fraction alone.
+  int remesh_trigger_split_corners = 4;
+  // Remesh target of the split trigger: at least this many triangles per input triangle (the input is
+  // well shaped, so its density is the resolution the user gave; the default remesh_faces of 20000
+  // coarsened M8 from 42400 to 23862 triangles, rsp then took 25 + 28 its). 0: remesh_faces alone.
+  double remesh_split_min_face_ratio = 1.0;
   // Internal (not a config key): the sharp edges are these vertex pairs instead of the dihedral test
   // and the noise filter (the second pass after remeshing); cap flips are skipped then.
   bool use_given_sharp_edges = false;
@@ -136,7 +162,10 @@ struct FeaturesReport {
   int num_feature_corners = 0;    // output mesh
   int num_input_vertices = 0, num_input_faces = 0;
   bool remeshed = false;           // features.remesh ran (feature_remesh.h)
-  std::string remesh_trigger;      // why: "on", "slivers", "narrow_strips"; "" when not remeshed
+  std::string remesh_trigger;      // why: "on", "slivers", "narrow_strips", "midpoint_splits"; "" when not remeshed
+  int trigger_midpoint_splits = 0;  // midpoint splits the refinement of the input would make (split trigger; input mesh)
+  int trigger_constrained_edges = 0;  // constrained edges of the input after cusp trimming (its denominator)
+  int trigger_corner_strip_edges = 0;  // free edges joining two curve vertices, one a feature corner (input mesh)
   int strip_longest_run = 0;       // narrow converging strip rungs in the longest run (feature_strips.h; input mesh)
   int strip_converging_rungs = 0;  // all narrow converging rungs (input mesh)
   double sliver_fraction = 0.0;   // input faces with a corner below remesh_trigger_angle_deg (after cap flips)
