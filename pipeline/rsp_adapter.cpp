@@ -97,6 +97,12 @@ const OptionTable<RspOptions>& rsp_options_table() {
                    "blow up (|dx| grown 3x per iteration), the first attempt stops after a third of "
                    "stall_stop_iterations without progress, so a hopeless attempt hands over to the restart early "
                    "(cow 59 -> 27 its, M9 89 -> 78). Converging solves are unchanged.")
+          .boolean("feasibility_restart", &RspOptions::feasibility_restart,
+                   "With inertia_restart and merit_fallback: when both attempts failed (or the restart was skipped), "
+                   "a last attempt starts from the Gauss-Newton projection of the initial x onto the constraints "
+                   "(minimum-norm steps), with inertia-tested merit steps as soon as the merit search stops halving "
+                   "the residual (MAMBO M8 unremeshed: converges in 27 its after 37 + 51 failed ones). Converging "
+                   "solves are unchanged.")
           .boolean("retry_with_sliver_flips", &RspOptions::retry_with_sliver_flips,
                    "When the solve fails, the pipeline runs features again with refine_flip_slivers = true, then "
                    "frame_field and rsp, once (the failing solves stall at near-degenerate refinement triangles: "
@@ -159,7 +165,7 @@ void register_rsp_stage(StageRegistry& registry) {
   registry.add_codec(rsp_artifact_codec());
   StageDef s;
   s.name = "rsp";
-  s.version = 5;  // 5: zero-start factorization retried with a larger dual regularization (KktSolver), one KKT solver per solve; 4: early hand-over to the restart on blown-up steps, dual regularization option; 2: inertia fallback of the merit search, second-order correction, full dual step, early stop;
+  s.version = 6;  // 6: feasibility restart (a third attempt); 5: zero-start factorization retried with a larger dual regularization (KktSolver), one KKT solver per solve; 4: early hand-over to the restart on blown-up steps, dual regularization option; 2: inertia fallback of the merit search, second-order correction, full dual step, early stop;
                   // 3: inertia-corrected restart of failed solves
   s.options = &rsp_options_table();
   s.inputs = {"features", "frame_field"};
@@ -226,6 +232,8 @@ void register_rsp_stage(StageRegistry& registry) {
                    {"globalization", r.globalization},
                    {"attempts", r.attempts},
                    {"first_attempt_iterations", r.first_attempt_iterations},
+                   {"feasibility_steps", r.feasibility_steps},
+                   {"earlier_attempts_iterations", r.earlier_attempts_iterations},
                    {"newton_steps_not_passing_inertia", r.newton_steps_not_passing_inertia},
                    {"inertia_corrections", r.inertia_corrections},
                    {"saddle_steps_kept", r.saddle_steps_kept},

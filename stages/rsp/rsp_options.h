@@ -110,6 +110,17 @@ struct RspOptions {
   // (M4 47 -> 27 its, cow 59 -> 27, M9 89 -> 78, evocube 45 -> 25). Steps are unchanged: solves that
   // converge in the first attempt are bit-identical. Only with inertia_restart.
   bool early_restart = true;
+  // Config key rsp.feasibility_restart (issues 3, 8): when the default attempt and the inertia-corrected
+  // restart have both failed (or the restart was skipped), a last attempt starts from the Gauss-Newton
+  // projection of the initial x onto G = 0, A x = b (rsp_feasibility.h; minimum-norm steps), with the
+  // authors' rule first and, once in the merit fallback, inertia-tested merit steps from the first merit
+  // iteration that does not halve ||r||_2 (instead of after a third of stall_stop_iterations). MAMBO M8
+  // without remeshing (43036 faces, session 9): attempt 1 stops after 37 its at max|G| 2.4e-5, attempt 2
+  // after 51 at 5.4e-3 (Phi 0.689), the third converges in 27 its (after 7 Gauss-Newton steps) to Phi
+  // 0.68825. Solves that converge in attempt 1 or 2 are unchanged. Last, not second: on M9 it fails
+  // (82 its) where the inertia-corrected restart converges (31). Part of the restart policy: only with
+  // inertia_restart (and merit_fallback).
+  bool feasibility_restart = true;
   // Config key rsp.retry_with_sliver_flips (issue 8), read by the pipeline (pipeline/runner.cpp), not
   // by solve_rsp: when the rsp stage fails, features runs again with refine_flip_slivers = true and
   // frame_field and rsp after it, once. The solves that fail stall at near-degenerate triangles of the
@@ -180,7 +191,9 @@ struct RspSolution {
                                 // proximal (curvature) increase; also logged at info level
   std::string failure;          // message of the failure when converged = false (throw_on_failure off)
   // Restart policy (RspOptions::inertia_restart): 2 = the first attempt failed and the solution (log,
-  // iterations, counters) is the inertia-corrected restart's; seconds covers both attempts.
+  // iterations, counters) is the inertia-corrected restart's; seconds covers both attempts. With
+  // RspOptions::feasibility_restart, attempts - 1 earlier attempts failed and the solution is the
+  // feasibility restart's (3 after both, 2 when the inertia-corrected restart was skipped).
   int attempts = 1;
   int newton_steps_not_passing_inertia = 0;  // authors'-rule Newton steps (inertia_correction off) whose inertia
                                              // test failed or was not made; 0 after a failure: no restart (it
@@ -188,6 +201,10 @@ struct RspSolution {
   int first_attempt_iterations = 0;    // Newton iterations of the failed first attempt (attempts == 2)
   double first_attempt_seconds = 0;
   std::string first_attempt_failure;   // its failure message
+  // Feasibility restart (RspOptions::feasibility_restart): attempts == 3 when the solution is its.
+  int feasibility_steps = 0;           // Gauss-Newton steps of its projection
+  double feasibility_start_residual = 0;  // max |G|, |A x - b| after the projection
+  int earlier_attempts_iterations = 0; // Newton iterations of attempts 1 and 2 together (attempts == 3)
 };
 
 }  // namespace rsp::stages

@@ -18,6 +18,7 @@
 #include "stages/rsp/rsp_kkt_problem.h"
 #include "stages/rsp/kkt_schur.h"
 #include "stages/rsp/rsp_kkt_solver.h"
+#include "stages/rsp/rsp_feasibility.h"
 
 namespace rsp::stages {
 namespace {
@@ -90,7 +91,8 @@ namespace {
 RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& geom, const FrameField& field,
                           const std::vector<char>& edge_constrained, const RspOptions& options,
                           const RspTargets& targets, const std::vector<double>& initial_guess,
-                          bool restart_attempt, bool allow_early_restart, rsp_detail::KktSolver& kkt_solver) {
+                          bool restart_attempt, bool allow_early_restart, rsp_detail::KktSolver& kkt_solver,
+                          bool feasibility_start = false) {
   using clock = std::chrono::steady_clock;
   const auto t_start = clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t_start).count(); };
@@ -198,6 +200,16 @@ RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& 
     os << "rsp: over-constrained: " << mg << " integrability rows + " << ma << " linear rows > " << n
        << " unknowns (too many fixed faces or prescribed values)";
     throw Error(ErrorCode::stage_failed, os.str());
+  }
+  if (feasibility_start) {
+    // Feasibility restart (RspOptions::feasibility_restart): start from the Gauss-Newton projection.
+    const rsp_detail::FeasibilityResult fr =
+        rsp_detail::project_onto_constraints(sys, lin, x0, 30, 1e-3 * options.residual_tolerance);
+    sol.feasibility_steps = fr.steps;
+    sol.feasibility_start_residual = fr.final_max;
+    if (options.verbose)
+      std::fprintf(stderr, "rsp: feasibility projection: max residual %.3e -> %.3e in %d Gauss-Newton steps\n",
+                   fr.initial_max, fr.final_max, fr.steps);
   }
 
   // Proximal metric delta diag(A_i, A_i, A_f) (RSP_MATH 5.2); unit weight on isolated vertices.
@@ -593,14 +605,16 @@ RspSolution solve_attempt(const core::HalfedgeMesh& topo, const core::Geometry& 
       }
       return recent > 0.5 * before;
     };
-    if (options.inertia_fallback && merit_mode && !inertia_mode && no_progress(std::max(window / 3, 1))) {
+    // The feasibility restart engages the inertia test at the first merit iteration without progress.
+    const int inertia_window = feasibility_start ? 1 : std::max(window / 3, 1);
+    if (options.inertia_fallback && merit_mode && !inertia_mode && no_progress(inertia_window)) {
       inertia_mode = true;
       sol.inertia_fallback_iteration = it + 1;
       inertia_reason = "made no progress";
       progress_base = it + 1;
       if (options.verbose)
         std::fprintf(stderr, "rsp: merit line search made no progress for %d iterations: its steps must pass the inertia "
-                     "test from iteration %d on\n", std::max(window / 3, 1), it + 2);
+                     "test from iteration %d on\n", inertia_window, it + 2);
     }
     const bool last_resort = restart_attempt || !options.merit_fallback || blowup_iteration > 0 ||
                              (merit_mode && (!options.inertia_fallback || inertia_mode));
@@ -712,14 +726,56 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   // FrameFieldWedges.NarrowSectorBecomesAQuadCorner), and the plain steps do not recover from their
   // stalled iterate (no progress at it 70), hence a restart rather than a switch.
   const bool may_restart = options.inertia_restart && !options.inertia_correction;
+  const bool may_project = may_restart && options.feasibility_restart && options.merit_fallback;
   RspOptions first = options;
-  if (may_restart) first.throw_on_failure = false;
-  // One KKT solver for both attempts: the restart reuses the Schur pattern map and the symbolic
+  if (may_restart || may_project) first.throw_on_failure = false;
+  // One KKT solver for all attempts: the restarts reuse the Schur pattern map and the symbolic
   // analysis of the first (1.2 s CPU at 50k triangles).
   rsp_detail::KktSolver kkt_solver;
   RspSolution sol = solve_attempt(topo, geom, field, edge_constrained, first, targets, initial_guess, false,
                                   may_restart && options.early_restart, kkt_solver);
-  if (sol.converged || !may_restart) return sol;
+  if (sol.converged) return sol;
+  // Feasibility restart (RspOptions::feasibility_restart): the last attempt, after `failed` (attempt 1
+  // or 2, whose record it keeps in the message).
+  auto project_restart = [&](RspSolution failed) -> RspSolution {
+    if (!may_project) {
+      if (options.throw_on_failure) throw Error(ErrorCode::stage_failed, failed.failure);
+      return failed;
+    }
+    core::log_info("rsp: attempt " + std::to_string(failed.attempts) + " failed: restarting from the Gauss-Newton "
+                   "projection of the initial x onto the constraints (" + failed.failure + ")");
+    RspOptions third = options;
+    third.inertia_correction = false;
+    third.throw_on_failure = false;
+    RspSolution last =
+        solve_attempt(topo, geom, field, edge_constrained, third, targets, initial_guess, false, false, kkt_solver, true);
+    last.attempts = failed.attempts + 1;
+    const int earlier_its = failed.iterations + (failed.attempts == 2 ? failed.first_attempt_iterations : 0);
+    last.earlier_attempts_iterations = earlier_its;
+    last.first_attempt_iterations = failed.attempts == 2 ? failed.first_attempt_iterations : failed.iterations;
+    last.first_attempt_seconds = failed.attempts == 2 ? failed.first_attempt_seconds : failed.seconds;
+    last.first_attempt_failure = failed.attempts == 2 ? failed.first_attempt_failure : failed.failure;
+    last.seconds += failed.seconds;
+    last.lu_fallbacks += failed.lu_fallbacks;
+    last.newton_steps_not_passing_inertia = failed.newton_steps_not_passing_inertia;
+    std::ostringstream g;
+    g.precision(2);
+    g << "feasibility restart " << (last.converged ? "converged" : "failed") << " (attempt " << last.attempts
+      << ", from a Gauss-Newton projection: " << last.feasibility_steps << " steps to max residual " << std::scientific
+      << last.feasibility_start_residual << "; " << earlier_its << " iterations of the earlier attempts failed: "
+      << failed.globalization << "): " << last.globalization;
+    last.globalization = g.str();
+    if (!last.converged) {
+      last.failure = failed.failure + "; then attempt " + std::to_string(last.attempts) +
+                     " (feasibility restart from a Gauss-Newton projection) failed too: " + last.failure;
+      if (options.throw_on_failure) throw Error(ErrorCode::stage_failed, last.failure);
+    }
+    return last;
+  };
+  if (!may_restart) {
+    if (options.throw_on_failure) throw Error(ErrorCode::stage_failed, sol.failure);
+    return sol;
+  }
   const double restart_tau = options.restart_dual_regularization > 0 ? options.restart_dual_regularization
                                                                       : options.dual_regularization;
   if (sol.newton_steps_not_passing_inertia == 0 && !(options.restart_dual_regularization > 0)) {
@@ -727,8 +783,7 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
     // depend on inertia_correction: the restart would repeat the same steps (M4, mambo_S1_evocube).
     sol.globalization += "; no inertia-corrected restart: every Newton step passed the inertia test, so it "
                          "would repeat the same steps";
-    if (options.throw_on_failure) throw Error(ErrorCode::stage_failed, sol.failure);
-    return sol;
+    return project_restart(sol);
   }
   core::log_info("rsp: attempt 1 (default steps) failed after " + std::to_string(sol.iterations) +
                  " Newton iterations: restarting from the initial x with inertia_correction (" + sol.failure + ")");
@@ -754,7 +809,7 @@ RspSolution solve_rsp(const core::HalfedgeMesh& topo, const core::Geometry& geom
   if (!again.converged) {
     again.failure = "rsp: both attempts failed; attempt 1 (default steps): " + sol.failure +
                     "; attempt 2 (restart with inertia_correction): " + again.failure;
-    if (options.throw_on_failure) throw Error(ErrorCode::stage_failed, again.failure);
+    return project_restart(again);
   }
   return again;
 }

@@ -97,6 +97,7 @@ TEST(RspRestart, HopelessCaseEndsAfterTwoBoundedAttempts) {
   const std::vector<double> x0 = random_start(s, 9);
   RspOptions o;
   o.throw_on_failure = false;
+  o.feasibility_restart = false;  // the two-attempt policy (the third attempt: test_rsp_feasibility_restart.cpp)
   const RspSolution sol = stages::solve_rsp(s.topo, s.geom, s.field, {}, o, {}, x0);
   std::printf("  cube n=4 seed 9: attempt 1 %d its, attempt 2 %d its: %s\n", sol.first_attempt_iterations, sol.iterations,
               sol.failure.substr(0, 160).c_str());

@@ -35,6 +35,8 @@ TEST(RspRobustEarlyRestart, BlownUpFirstAttemptHandsOverEarlyAndTheRestartIsUnch
   RspOptions on, off;
   on.throw_on_failure = off.throw_on_failure = false;
   off.early_restart = false;
+  // The two-attempt policy (both fail here; the third attempt: test_rsp_feasibility_restart.cpp).
+  on.feasibility_restart = off.feasibility_restart = false;
   const RspSolution a = stages::solve_rsp(s.topo, s.geom, s.field, {}, on, {}, random_start(s, 4));
   const RspSolution b = stages::solve_rsp(s.topo, s.geom, s.field, {}, off, {}, random_start(s, 4));
   std::printf("  cube n=4 seed 4: attempt 1 %d its (early restart) vs %d its; restart %d / %d its\n",
