@@ -15,10 +15,13 @@
 //   --parity-class N: quantize.parity_repair_max_class = N;
 //   --session5: the session-5 behaviour (options added in session 6 off: parity_repair_translations,
 //   retry_locked_cone_faces; max_seconds = 0); --max-seconds S: quantize.max_seconds = S;
+//   --max-seconds-per-scale S: quantize.max_seconds_per_scale = S; --no-ordering-reuse:
+//   quantize.reuse_solver_ordering = false (every linear solve orders afresh, the session-8 solver);
 //   --session6: the session-6 behaviour (options added in session 7 off: retry_near_cone_max_faces = 0,
 //   parity_first_retries = 0, pin_cone_feature_offsets = false); --no-pin: pin_cone_feature_offsets = false;
 //   --session7: the session-7 behaviour (cone_separation_tied = false);
 //   --near-cone N: quantize.retry_near_cone_max_faces = N;
+//   --offsets D: quantize.cone_offset_max_distance = D (close cone pairs' offsets rounded first; 0: off);
 //   --no-guard: untangle without the angle-sum guard (quantize.untangle_angle_guard = false);
 //   --run-all: also run rsp on the meshes where it is known not to converge yet (otherwise their
 //   rows say "rsp failed" without running it). A stage that throws is reported in its row.
@@ -72,8 +75,11 @@ int g_max_steps = -1;  // QuantizeOptions::max_scale_steps when >= 0
 std::vector<double> g_targets = {1000, 4000, 16000};
 std::vector<std::pair<std::string, std::string>> g_sets;
 double g_max_seconds = -1.0;  // --max-seconds S: quantize.max_seconds
+double g_max_seconds_per_scale = -1.0;  // --max-seconds-per-scale S
+bool g_no_ordering_reuse = false;        // --no-ordering-reuse
 bool g_old6 = false;  // --session6: the session-6 defaults of the options added in session 7
 int g_near_cone = -1;
+double g_offsets = -1.0;  // --offsets D: quantize.cone_offset_max_distance = D (0: off)
 bool g_session7 = false;  // --session7: the options added in session 8 off (cone_separation_tied = false)
 bool g_no_pin = false;  // --no-pin: quantize.pin_cone_feature_offsets = false  // --near-cone N: quantize.retry_near_cone_max_faces = N
 bool g_old = false;  // --session5: the session-5 defaults of the options added in session 6
@@ -92,7 +98,9 @@ quantize::QuantizeOptions with_sets(const quantize::QuantizeOptions& in) {
 }
 // rsp does not converge on these yet (issue 8, another helper): skipped unless --run-all.
 // rsp fails on these with the default chain (note7.md: M4 / M8 after 51 / 54 its, M5 times out)
-const std::set<std::string> kKnownRspFailures = {"M4.obj", "M5.obj", "M8.obj"};
+// Meshes where rsp is known not to converge with the default config (none since session 9: M4 / M5
+// converge through the curve put-back rule, M8 through the midpoint-split remesh trigger).
+const std::set<std::string> kKnownRspFailures = {};
 
 using bench::read_vec;
 using bench::write_vec;
@@ -196,10 +204,13 @@ void census(const std::string& path) {
       if (g_parity_class >= -1) opt.parity_repair_max_class = g_parity_class;
       if (g_old) opt.parity_repair_translations = false, opt.retry_locked_cone_faces = false, opt.max_seconds = 0.0;
       if (g_max_seconds >= 0.0) opt.max_seconds = g_max_seconds;
+      if (g_max_seconds_per_scale >= 0.0) opt.max_seconds_per_scale = g_max_seconds_per_scale;
+      if (g_no_ordering_reuse) opt.reuse_solver_ordering = false;
       if (g_old6) opt.retry_near_cone_max_faces = 0, opt.parity_first_retries = 0, opt.pin_cone_feature_offsets = false;
       if (g_no_pin) opt.pin_cone_feature_offsets = false;
       if (g_session7) opt.cone_separation_tied = false;
       if (g_near_cone >= 0) opt.retry_near_cone_max_faces = g_near_cone;
+      if (g_offsets >= 0.0) opt.cone_offset_max_distance = g_offsets;
       const auto t0 = Clock::now();
       const std::clock_t c0 = std::clock();
       auto cpu = [&]() { return double(std::clock() - c0) / CLOCKS_PER_SEC; };
@@ -255,12 +266,18 @@ int main(int argc, char** argv) {
       g_sets.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
     } else if (a == "--max-seconds" && i + 1 < argc) {
       g_max_seconds = std::stod(argv[++i]);
+    } else if (a == "--max-seconds-per-scale" && i + 1 < argc) {
+      g_max_seconds_per_scale = std::stod(argv[++i]);
+    } else if (a == "--no-ordering-reuse") {
+      g_no_ordering_reuse = true;
     } else if (a == "--session7") {
       g_session7 = true;
     } else if (a == "--no-pin") {
       g_no_pin = true;
     } else if (a == "--session6") {
       g_old6 = true;
+    } else if (a == "--offsets" && i + 1 < argc) {
+      g_offsets = std::stod(argv[++i]);
     } else if (a == "--near-cone" && i + 1 < argc) {
       g_near_cone = std::stoi(argv[++i]);
     } else if (a == "--session5") {

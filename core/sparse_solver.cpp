@@ -21,14 +21,19 @@ namespace rsp::core {
 
 struct SparseSolver::Impl {
 #ifdef RSP_HAVE_SUITESPARSE
-  using Spd = Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>;
+  // Eigen keeps the CHOLMOD factor protected; permutation() reads its pivot order.
+  template <typename Base>
+  struct WithFactor : Base {
+    const cholmod_factor* factor() const { return this->m_cholmodFactor; }
+  };
+  using Spd = WithFactor<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>>;
   using General = Eigen::UmfPackLU<SparseMatrix>;
 #else
   using Spd = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower>;
   using General = Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>>;
 #endif
 #ifdef RSP_HAVE_SUITESPARSE
-  using Ldlt = Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower>;
+  using Ldlt = WithFactor<Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower>>;
 #else
   using Ldlt = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>>;
 #endif
@@ -75,7 +80,10 @@ namespace {
 void apply_ordering(cholmod_common& c, SparseOrdering o) {
   if (o == SparseOrdering::automatic) return;
   c.nmethods = 1;
-  c.method[0].ordering = o == SparseOrdering::amd ? CHOLMOD_AMD : o == SparseOrdering::metis ? CHOLMOD_METIS : CHOLMOD_NESDIS;
+  c.method[0].ordering = o == SparseOrdering::amd     ? CHOLMOD_AMD
+                         : o == SparseOrdering::metis ? CHOLMOD_METIS
+                         : o == SparseOrdering::natural ? CHOLMOD_NATURAL
+                                                        : CHOLMOD_NESDIS;
 }
 }  // namespace
 #endif
@@ -101,6 +109,21 @@ FactorStats SparseSolver::stats() const {
   }
 #endif
   return st;
+}
+
+std::vector<int> SparseSolver::permutation() const {
+  std::vector<int> perm;
+#ifdef RSP_HAVE_SUITESPARSE
+  const cholmod_factor* f = !impl_->analyzed || impl_->empty ? nullptr
+                            : impl_->spd                     ? impl_->spd->factor()
+                            : impl_->ldlt                    ? impl_->ldlt->factor()
+                                                             : nullptr;
+  if (f && f->Perm) {
+    const int* p = static_cast<const int*>(f->Perm);
+    perm.assign(p, p + f->n);
+  }
+#endif
+  return perm;
 }
 
 SparseSolver::~SparseSolver() = default;

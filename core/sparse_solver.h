@@ -17,6 +17,7 @@
 #include <Eigen/SparseCore>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace rsp::core {
 
@@ -26,8 +27,9 @@ enum class SolverKind { spd, general, symmetric_indefinite };
 
 // Fill-reducing ordering of the CHOLMOD-based kinds (spd, symmetric_indefinite); ignored by the
 // Eigen fallbacks and UMFPACK. automatic: the kind's default (spd: CHOLMOD's AMD-then-METIS
-// choice; symmetric_indefinite: NESDIS).
-enum class SparseOrdering { automatic, amd, metis, nesdis };
+// choice; symmetric_indefinite: NESDIS). natural: no fill-reducing ordering (the caller has
+// permuted the matrix already, e.g. with permutation() of an earlier, larger system).
+enum class SparseOrdering { automatic, amd, metis, nesdis, natural };
 
 // Statistics of the last symbolic analysis (CHOLMOD only; zero otherwise).
 struct FactorStats {
@@ -63,6 +65,9 @@ class SparseSolver {
   // Call before analyze().
   void set_ordering(SparseOrdering ordering);
   FactorStats stats() const;
+  // Pivot order of the last analyze(): entry k is the row of `a` eliminated k-th (the fill-reducing
+  // ordering plus CHOLMOD's postorder). CHOLMOD kinds only; empty for the Eigen fallbacks and UMFPACK.
+  std::vector<int> permutation() const;
 
   SolverKind kind() const { return kind_; }
   // "cholmod", "umfpack", "eigen_simplicial_ldlt" or "eigen_sparse_lu".

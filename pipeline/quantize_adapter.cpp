@@ -45,6 +45,12 @@ const OptionTable<QuantizeOptions>& quantize_options_table() {
                    "separate_adjacent_cones: a cone pair also counts as on one grid point when the difference of "
                    "both coordinates is determined and zero while one coordinate is still open (cones sharing an "
                    "iso-value; S31 at 4k: 5670 -> 4206 quads).")
+          .number("cone_offset_max_distance", &QuantizeOptions::cone_offset_max_distance,
+                  "Same-scale retry after the plain rounding chain fails: cone pairs of one chart closer than this "
+                  "(uv units at the scale, both coordinates; a spanning forest by distance) get their offsets "
+                  "rounded before any cone coordinate and may not coincide (spot 1k: 2 scale steps -> 0; S9 4k: "
+                  "2 -> 1); 0: off.",
+                  Range::at_least(0.0))
           .boolean("accept_collinear_faces", &QuantizeOptions::accept_collinear_faces,
                    "Zero-area uv triangles with three distinct collinear corners do not invalidate the map (angle "
                    "sums still checked; extract handles them); coincident corners and flips always do.")
@@ -97,6 +103,18 @@ const OptionTable<QuantizeOptions>& quantize_options_table() {
                   "Time budget of the stage in process CPU seconds: no new attempt, batch or scale step starts "
                   "after it and the stage fails with a 'time budget exceeded' error; 0: no limit.",
                   Range::at_least(0.0))
+          .number("max_seconds_per_scale", &QuantizeOptions::max_seconds_per_scale,
+                  "CPU seconds per scale from its start: the plain attempt always completes; after them no further "
+                  "same-scale retry or rounded batch of one starts and the next, larger scale is tried (a growth "
+                  "step; stanford-bunny / armadillo 4k spent ~200 s per scale and timed out; S31 4k needs 50-65 s at its "
+                  "first scale); 0: no limit.",
+                  Range::at_least(0.0))
+          .boolean("reuse_solver_ordering", &QuantizeOptions::reuse_solver_ordering,
+                   "The linear solves of an attempt reuse the pivot order (nested dissection) of its first "
+                   "factorization restricted to the variables still free, renewed when the fill grows by 5% "
+                   "(bunny: solver CPU -18%); the same solutions up to round-off, which moves roundings (S8 "
+                   "4k: 3929 -> 4015 quads; M2 1k without cone offsets: valid -> invalid), hence off by default; "
+                   "false: a fresh ordering per solve.")
           .integer<int>("repair_untangle_max_ring", &QuantizeOptions::repair_untangle_max_ring,
                         "Untangler after rounding (integers fixed): local passes on the 2-, 4-, 8-rings of the "
                         "folds up to this ring (0: none).",
@@ -171,7 +189,7 @@ void register_quantize_stage(StageRegistry& registry) {
   registry.add_codec(quantize_artifact_codec());
   StageDef s;
   s.name = "quantize";
-  s.version = 7;  // 7: cone separation of tied coordinates; 6: near-cone, parity-first and pinned retries; 2: angle guard, cone separation, feature order, 2^(1/4) steps; 3: collinear faces
+  s.version = 8;  // 8: cone offset retry, time cap per scale, reused solver ordering; 7: cone separation of tied coordinates; 6: near-cone, parity-first and pinned retries; 2: angle guard, cone separation, feature order, 2^(1/4) steps; 3: collinear faces
                   // accepted, repair untangler without the global pass; 4: local repair of a rounding,
                   // parity watch of cut translations; 5: parity repair of cut translations, retries of
                   // cone-locked faces, CPU time budget

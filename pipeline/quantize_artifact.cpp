@@ -131,6 +131,7 @@ Json quantize_report_json(const quantize::QuantizeReport& q, const quantize::Igm
           {"flips_after", q.flips_after},
           {"num_collinear_faces", q.num_collinear_faces},
           {"num_local_repair_moves", q.num_local_repair_moves},
+          {"num_cone_offset_pairs", q.num_cone_offset_pairs},
           {"input_seam_residual", q.input_seam_residual},
           {"seconds", q.seconds},
           {"attempts", attempts},

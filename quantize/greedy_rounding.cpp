@@ -19,6 +19,7 @@
 #include "core/variable_reducer.h"
 #include "quantize/angle_sums.h"
 #include "quantize/cone_merge.h"
+#include "quantize/cone_offsets.h"
 #include "quantize/disk_charts.h"
 #include "quantize/feature_sectors.h"
 #include "core/exact_predicates.h"
@@ -26,6 +27,7 @@
 #include "quantize/igm_assemble.h"
 #include "quantize/local_repair.h"
 #include "quantize/quantize.h"
+#include "quantize/reduced_solve.h"
 #include "quantize/untangle.h"
 
 namespace rsp::quantize {
@@ -53,12 +55,14 @@ struct Problem {
   std::vector<std::array<Vector2d, 3>> shape3d;  // #F: 3D triangle in a local frame, scaled to the uv area
   std::vector<std::array<int, 3>> disk_faces;    // #F: disk vertices of the corners
   std::clock_t deadline = std::numeric_limits<std::clock_t>::max();  // process CPU clock (max_seconds)
+  std::clock_t scale_deadline = std::numeric_limits<std::clock_t>::max();  // current scale (max_seconds_per_scale)
 };
 
 int var(int dv, int k) { return 2 * dv + k; }
 
-bool out_of_time(const Problem& p) { return std::clock() > p.deadline; }
+bool out_of_time(const Problem& p) { return std::clock() > std::min(p.deadline, p.scale_deadline); }
 const char* const kTimeBudget = "time budget exceeded (quantize.max_seconds)";
+const char* const kScaleTimeBudget = "scale time budget exceeded (quantize.max_seconds_per_scale): next scale";
 
 Problem make_problem(const SeamlessMap& map) {
   Problem p;
@@ -176,15 +180,8 @@ void assemble_energy(const Problem& p, double scale, const std::vector<double>& 
   a.setFromTriplets(trip.begin(), trip.end());
 }
 
-// Minimizer y of the energy in the reduced variables x = t y + x0.
-Eigen::VectorXd solve_reduced(const core::SparseMatrix& a, const Eigen::VectorXd& b, const core::SparseMatrix& t,
-                              const Eigen::VectorXd& x0) {
-  const core::SparseMatrix h = core::SparseMatrix(t.transpose()) * a * t;
-  const Eigen::VectorXd rhs = t.transpose() * (b - a * x0);
-  core::SparseSolver solver(core::SolverKind::spd);
-  solver.compute(h);
-  return solver.solve(rhs);
-}
+// Minimizer y of the energy in the reduced variables x = t y + x0: solve_reduced / ReducedSolver
+// (reduced_solve.h).
 
 // Untangler mesh at `scale`: reference = target triangles, 3D shape where they are not positive.
 // shape_reference: the 3D shapes everywhere (the RSP uv triangles are strongly anisotropic near folds;
@@ -237,6 +234,7 @@ struct AttemptResult {
   int stuck_faces = 0;
   std::string untangle_log;
   int num_merged_cones = 0;
+  int num_cone_offset_pairs = 0;         // close cone pairs whose offsets were rounded first
   int far_roundings = 0;                 // values committed more than one unit from the continuous value
   int local_repair_moves = 0;            // integer rows moved by the local repair
   int non_positive_before_local_repair = -1;
@@ -345,9 +343,10 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
 
   Eigen::VectorXd x, y, x0;
   core::SparseMatrix t;
+  ReducedSolver solver(opt.reuse_solver_ordering);  // the attempt's solves share one pivot order
   auto solve = [&]() {
     red.build(t, x0);
-    y = solve_reduced(a, b, t, x0);
+    y = solver.solve(a, b, t, x0, red.free_variables());
     x = t * y + x0;
     ++res.solves;
   };
@@ -418,6 +417,23 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
     core::log_info("quantize: scale " + std::to_string(scale) + ": " + std::to_string(pins.size()) +
                    " cone(s) pinned one unit off the feature line of their face");
     solve();
+  }
+  // Close cone pairs (issue 5, 1k targets; cone_offsets.h): their offsets are rounded before every
+  // cone coordinate, and the pair may not land on one grid point (separation check).
+  std::set<int> offset_ints;
+  if (opt.cone_offset_max_distance > 0.0) {
+    std::set<std::pair<int, int>> seen;
+    for (const auto& pr : cone_edges) seen.insert({std::min(pr.first, pr.second), std::max(pr.first, pr.second)});
+    const auto& q = p.map->vertex_index_quarters;
+    for (const auto& [da, db] : close_cone_pairs(topo, ch.edge_cut, dv, q, x, opt.cone_offset_max_distance, true))
+      for (int k = 0; k < 2; ++k) {
+        offset_ints.insert(static_cast<int>(ints.size()));
+        ints.push_back({{{var(db, k), 1.0}, {var(da, k), -1.0}}, 0});
+      }
+    for (const auto& pr : close_cone_pairs(topo, ch.edge_cut, dv, q, x, opt.cone_offset_max_distance))
+      if (seen.insert(pr).second) cone_edges.push_back(pr);
+    rounding_residue.resize(ints.size(), 0.0);
+    res.num_cone_offset_pairs = static_cast<int>(offset_ints.size() / 2);
   }
   // Order of integer-constrained coordinates (strip separation, the validity the integer edge vectors
   // of 3.5 give by construction): two cone / feature corners a few faces apart in one chart whose
@@ -524,7 +540,7 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
   for (size_t i = 0; i < ints.size(); ++i) remaining[i] = static_cast<int>(i);
   while (true) {
     if (out_of_time(p)) {
-      res.outcome = kTimeBudget;
+      res.outcome = std::clock() > p.deadline ? kTimeBudget : kScaleTimeBudget;
       return res;
     }
     std::vector<int> open;
@@ -545,7 +561,7 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
       open.push_back(i);
     }
     if (open.empty()) break;
-    auto rank = [&](int i) { return first.count(i) ? -1 : ints[i].priority_class; };
+    auto rank = [&](int i) { return first.count(i) ? -2 : offset_ints.count(i) ? -1 : ints[i].priority_class; };
     int cls = 4;
     for (const int i : open) cls = std::min(cls, rank(i));
     std::vector<std::pair<double, int>> cand;
@@ -1192,10 +1208,19 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
   }
   bool timed_out = false;
   for (int step = 0; step <= max_steps; ++step) {
+    prob.scale_deadline = std::numeric_limits<std::clock_t>::max();
     if (out_of_time(prob)) {
       timed_out = true;
       break;
     }
+    // max_seconds_per_scale (issue 5: bunny / armadillo 4k ran 16 attempts at one scale): counted from the
+    // scale's start, armed after its plain attempt (which always completes); retries stop at it.
+    const std::clock_t scale_start = std::clock();
+    auto arm_scale_deadline = [&]() {
+      if (opt.max_seconds_per_scale > 0.0)
+        prob.scale_deadline =
+            scale_start + static_cast<std::clock_t>(std::min(opt.max_seconds_per_scale * CLOCKS_PER_SEC, 1e15));
+    };
     const double scale = rep.initial_scale * std::pow(opt.scale_growth, step);
     const auto ta = std::chrono::steady_clock::now();
     // Plain attempts first; the local repair reruns a failed one (a repaired rounding can be harder
@@ -1203,13 +1228,15 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
     // The whole same-scale chain (plain attempt, parity / separation retries, local repair), first
     // without and then with the cone-feature pins (pin_cone_feature_offsets: M9 4k needs them, S5 / S22
     // 4k fail with them at the first scale, so they are a retry, not the default rounding).
-    auto run_chain = [&](bool pin) {
+    auto run_chain = [&](bool pin, bool offsets) {
       QuantizeOptions plain = opt;
       plain.local_repair = false;
       plain.pin_cone_feature_offsets = pin;
+      plain.cone_offset_max_distance = offsets ? opt.cone_offset_max_distance : 0.0;
       QuantizeOptions ar_opt = plain;
       std::set<int> ar_second, ar_first;
       AttemptResult ar = attempt(prob, scale, plain);
+      arm_scale_deadline();
       // Parity conflict (M2 1k, S26 16k: a cone pair whose holonomy the earlier batches fixed to a half
       // integer): retry the same scale with the integers of the conflict rounded before all others.
       for (int retry = 0; retry < opt.parity_first_retries && !ar.valid && ar.outcome.rfind("integer conflict", 0) == 0 &&
@@ -1285,14 +1312,25 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
       }
       return ar;
     };
-    AttemptResult ar = run_chain(false);
+    AttemptResult ar = run_chain(false, false);
+    if (!ar.valid && opt.cone_offset_max_distance > 0.0 && !out_of_time(prob)) {
+      // Close cone pairs' offsets rounded first (cone_offsets.h; spot 1k: valid at the first scale
+      // instead of 2 steps). A retry, not the default: fandisk 4k fails at its first scale with it.
+      core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome +
+                     "; retrying with the offsets of close cone pairs rounded first");
+      AttemptResult offs = run_chain(false, true);
+      core::log_info("quantize: scale " + std::to_string(scale) + " cone offset retry: " + offs.outcome);
+      if (offs.valid) ar = std::move(offs);
+    }
     if (!ar.valid && opt.pin_cone_feature_offsets && !out_of_time(prob)) {
       core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome +
                      "; retrying with the cones pinned one unit off their faces' feature lines");
-      AttemptResult pinned = run_chain(true);
+      AttemptResult pinned = run_chain(true, false);
       core::log_info("quantize: scale " + std::to_string(scale) + " pinned retry: " + pinned.outcome);
       if (pinned.valid) ar = std::move(pinned);
     }
+    if (!ar.valid && std::clock() > prob.scale_deadline && ar.outcome != kScaleTimeBudget)
+      ar.outcome += std::string("; ") + kScaleTimeBudget;
     QuantizeAttempt qa;
     qa.scale = scale;
     qa.valid = ar.valid;
@@ -1324,6 +1362,7 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
       rep.num_rounding_solves = ar.solves;
       rep.num_stiffening_iterations = ar.stiffening_iterations;
       rep.num_merged_cones = ar.num_merged_cones;
+      rep.num_cone_offset_pairs = ar.num_cone_offset_pairs;
       rep.num_local_repair_moves = ar.local_repair_moves;
       rep.flips_after = ar.validity.num_non_positive_faces - (opt.accept_collinear_faces ? ar.validity.num_collinear_faces : 0);
       rep.num_collinear_faces = ar.validity.num_collinear_faces;

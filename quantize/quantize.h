@@ -80,6 +80,11 @@ struct QuantizeOptions {
   bool cone_separation_tied = true;  // separate_adjacent_cones: a pair counts as collapsed when the difference of
                                      // both coordinates is determined and zero, not only when all four are fixed
                                      // (stanford-bunny 4k: two adjacent boundary cones share the loop's iso-value)
+  double cone_offset_max_distance = 2.0;  // same-scale retry after the plain chain fails: cone pairs in one
+                                          // chart closer than this (uv units at the scale, both coordinates)
+                                          // get their offsets rounded before any cone coordinate and may not
+                                          // coincide (cone_offsets.h; spot 1k: two cones rounded apart by a
+                                          // unit each swapped windings, 2 scale steps); 0: off
   int cone_separation_retries = 2;  // same-scale retries when adjacent cones round onto one grid point
                                     // (the second-nearest integer for one coordinate of one of them)
   bool accept_collinear_faces = true;  // zero-area uv faces with three distinct collinear corners and no
@@ -101,6 +106,18 @@ struct QuantizeOptions {
                                     // it; the stage then fails with "time budget ... exceeded" (armadillo
                                     // ran into the 400 s batch limit in quantize; S5 at 1000 quads needs
                                     // ~150-250 s CPU, so 180 made it fail); 0: none
+  bool reuse_solver_ordering = false;  // the linear solves of an attempt reuse the pivot order of its first
+                                       // factorization (nested dissection), restricted to the variables still
+                                       // free, renewed when its fill grows (reduced_solve.h; the same solutions
+                                       // up to round-off); false: a fresh ordering per solve (session 8). Off by
+                                       // default: the round-off moves roundings (M2 1k without the cone offset
+                                       // retry: valid -> invalid; S8 4k 3929 -> 4015) for -11% quantize CPU
+  double max_seconds_per_scale = 120.0;  // CPU seconds per scale, from its start: the plain attempt always
+                                        // completes; after them no further same-scale retry (or rounded batch
+                                        // of one) starts and the next, larger scale is tried (a growth step;
+                                        // the attempt's outcome says so; stanford-bunny / armadillo 4k:
+                                        // ~200 s CPU per scale without it). Not 60: S31 4k needs 50-65 s CPU
+                                        // at its first scale (load-dependent) and grew twice at 60; 0: none
   double integer_tolerance = 1e-6;  // max distance to an integer accepted before snapping
   bool untangle = true;             // untangle the input map (seamless + aligned kept exact) before
                                     // rounding and the rounded map (integers fixed) after it (6.4, 7)
@@ -132,6 +149,8 @@ struct QuantizeReport {
   int num_rounding_solves = 0;      // linear solves in the final attempt
   int num_stiffening_iterations = 0; // in the final attempt
   int num_merged_cones = 0;         // coincident cone pairs collapsed in the final attempt
+  int num_cone_offset_pairs = 0;    // close cone pairs whose offsets the final attempt rounded first
+                                    // (the cone offset retry, cone_offset_max_distance; 0: not used)
   int num_local_repair_moves = 0;   // integer row moves of the local repair in the final attempt
   int flips_before = 0;             // non-positive input triangles (exact)
   int flips_after_untangle = 0;     // non-positive after the pre-rounding untangler (exact)

@@ -19,6 +19,7 @@ QuantizeOptions close_cone_options() {
   o.max_scale_steps = 12;
   o.local_repair = false;  // these tests need failing first scales; the local repair makes this box valid at
                            // the first scale (test_local_repair.cpp)
+  o.cone_offset_max_distance = 0.0;  // ... and so does the cone offset retry (test_cone_offsets.cpp)
   return o;
 }
 

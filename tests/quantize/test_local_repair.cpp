@@ -18,6 +18,7 @@ namespace {
 // Plain rounding must fail at the first scale (so the case needs a repair), checked with no growth.
 void expect_plain_rounding_fails(const SeamlessMap& m, QuantizeOptions o) {
   o.local_repair = false;
+  o.cone_offset_max_distance = 0.0;  // the cone offset retry separates the box's cones too (test_cone_offsets.cpp)
   o.max_scale_steps = 0;
   try {
     quantize_seamless_map(m, o);

@@ -149,6 +149,7 @@ TEST(QuantizeGreedy, CloseConesGrowTheScaleOrFailCleanly) {
   o.max_scale_steps = 12;
   o.local_repair = false;  // the scale growth itself; the local repair makes this case valid at the first
                            // scale (test_local_repair.cpp, LocalRepair.CoincidentConesAcross...)
+  o.cone_offset_max_distance = 0.0;  // ... and so does the cone offset retry (test_cone_offsets.cpp)
   const QuantizeResult r = quantize_seamless_map(m, o);
   ASSERT_TRUE(r.validity.valid) << r.validity.summary();
   EXPECT_GT(r.report.scale_steps, 0);

@@ -37,6 +37,7 @@ TEST(QuantizeParityFirst, MamboM2At1000GetsPastTheConflictAtTheFirstScale) {
   o.max_scale_steps = 0;
   o.parity_first_retries = 0;
   o.pin_cone_feature_offsets = false;
+  o.cone_offset_max_distance = 0.0;  // the cone offset retry alone also makes this scale valid (session 9)
   const std::string before = failure_of(m, o);
   EXPECT_NE(before.find("integer conflict"), std::string::npos) << before;
   o.parity_first_retries = 3;
@@ -64,6 +65,7 @@ TEST(QuantizeNearConeRetry, LionAt4000IsValidAtTheFirstScale) {
   o.max_scale_steps = 0;
   o.retry_near_cone_max_faces = 0;
   o.pin_cone_feature_offsets = false;
+  o.cone_offset_max_distance = 0.0;  // the cone offset retry alone also makes this scale valid (session 9)
   const std::string off = failure_of(m, o);
   EXPECT_NE(off.find("INVALID IGM"), std::string::npos) << off;
   o.retry_near_cone_max_faces = QuantizeOptions{}.retry_near_cone_max_faces;
