@@ -337,7 +337,7 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   std::vector<std::string> rsp_keys;
   for (auto it = c.stage_options("rsp").begin(); it != c.stage_options("rsp").end(); ++it) rsp_keys.push_back(it.key());
   EXPECT_EQ(rsp_keys, (std::vector<std::string>{"alignment", "boundary_mode", "chebyshev", "curvature", "distortion",
-                                                 "distortion_weight", "dual_regularization", "early_restart",
+                                                 "distortion_weight", "dual_regularization", "early_restart", "feasibility_restart",
                                                  "full_dual_step", "gradient_tolerance",
                                                  "inertia_correction", "inertia_fallback", "inertia_restart", "max_iterations",
                                                  "merit_fallback", "method", "pin_odd_cones", "prescribed_quantity",
@@ -348,6 +348,7 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   EXPECT_EQ(ro.inertia_fallback, rd.inertia_fallback);
   EXPECT_EQ(ro.inertia_restart, rd.inertia_restart);
   EXPECT_EQ(ro.early_restart, rd.early_restart);
+  EXPECT_EQ(ro.feasibility_restart, rd.feasibility_restart);
   EXPECT_EQ(ro.retry_with_sliver_flips, rd.retry_with_sliver_flips);
   EXPECT_TRUE(ro.retry_with_sliver_flips);
   EXPECT_EQ(ro.dual_regularization, rd.dual_regularization);
@@ -394,6 +395,9 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   EXPECT_EQ(qo.pin_cone_feature_offsets, qd.pin_cone_feature_offsets);
   EXPECT_EQ(qo.pin_cone_feature_max_distance, qd.pin_cone_feature_max_distance);
   EXPECT_EQ(qo.cone_separation_tied, qd.cone_separation_tied);
+  EXPECT_EQ(qo.cone_offset_max_distance, qd.cone_offset_max_distance);
+  EXPECT_EQ(qo.max_seconds_per_scale, qd.max_seconds_per_scale);
+  EXPECT_EQ(qo.reuse_solver_ordering, qd.reuse_solver_ordering);
   Config e = pipeline::resolve_config(Json{{"version", 1}, {"target", {{"edge_length", 2.0}}}}, dir.path(), "t", registry);
   const auto qe = pipeline::quantize_options_for(e.stage_options("quantize"), e, 0.25);
   EXPECT_EQ(qe.target_faces, 0.0);
@@ -419,6 +423,10 @@ TEST(FullPipelineOptions, TablesHoldTheAlgorithmDefaultsAndAreStrict) {
   EXPECT_EQ(fo.remesh_trigger_strip_angle_deg, fd.remesh_trigger_strip_angle_deg);
   EXPECT_EQ(fo.remesh_trigger_strip_gap, fd.remesh_trigger_strip_gap);
   EXPECT_EQ(fo.remesh_putback_max_turn_deg, fd.remesh_putback_max_turn_deg);
+  EXPECT_EQ(fo.remesh_trigger_split_fraction, fd.remesh_trigger_split_fraction);
+  EXPECT_EQ(fo.remesh_trigger_split_corners, fd.remesh_trigger_split_corners);
+  EXPECT_EQ(fo.remesh_split_min_face_ratio, fd.remesh_split_min_face_ratio);
+  EXPECT_EQ(fo.remesh_cusp_angle_deg, fd.remesh_cusp_angle_deg);
   EXPECT_FALSE(fo.refine_flip_slivers);  // on only in the runner's retry after a failed rsp
 
   auto error = [&](const Json& stages_json) -> std::string {
