@@ -106,7 +106,8 @@ std::vector<StageTableRow> read_stage_table(const std::string& run_dir) {
         const std::string name = s.value("stage", "");
         if (name.empty()) continue;
         r.summaries[name] = s.value("summary", Json::object());
-        r.stage_seconds.emplace_back(name, s.value("seconds", 0.0));
+        // with a failed first attempt's time (rsp.retry_with_sliver_flips): time spent in the stage
+        r.stage_seconds.emplace_back(name, s.value("seconds", 0.0) + s.value("failed_attempt_seconds", 0.0));
       }
       // A killed run: the stage after the last finished one was running.
       if (r.stage.empty() && r.status != "ok" && report.value("status", "") == "running") {

@@ -37,7 +37,8 @@ class StageTable : public testing::CliScratchTest {
 TEST_F(StageTable, ReadsOkFailedAndKilledRunsIntoOneTable) {
   Json ok_stages = early_stages();
   ok_stages.push_back({{"stage", "rsp"},
-                       {"seconds", 2.0},
+                       {"seconds", 1.5},
+                       {"failed_attempt_seconds", 0.5},  // a retry's first attempt counts in the stage's time
                        {"summary", {{"iterations", 9}, {"max_residual", 3.5e-13}, {"merit_steps", 2}}}});
   ok_stages.push_back({{"stage", "integrate"},
                        {"seconds", 1.0},
