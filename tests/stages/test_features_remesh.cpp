@@ -12,6 +12,7 @@
 #include <tuple>
 #include <vector>
 
+#include "tests/support/rsp_test_meshes.h"
 #include "core/error.h"
 #include "core/halfedge.h"
 #include "core/mesh.h"
@@ -34,15 +35,9 @@ core::Mesh sliver_box(int m, double fan_s, double fan_t) {
                                                            {Y, Z, X},
                                                            {core::Vec3::Zero(), Z, Y},
                                                            {X, Y, Z}}};  // origin, A, B with A x B outward
-  std::map<std::tuple<long, long, long>, int> id;
-  std::vector<core::Vec3> pos;
-  auto vertex = [&](const core::Vec3& p) {
-    const auto key = std::make_tuple(std::lround(p.x() * 1e9), std::lround(p.y() * 1e9), std::lround(p.z() * 1e9));
-    auto it = id.find(key);
-    if (it != id.end()) return it->second;
-    pos.push_back(p);
-    return id[key] = int(pos.size()) - 1;
-  };
+  rsp::test::VertexPool pool;  // vertices welded at 1e-9
+  std::vector<core::Vec3>& pos = pool.x;
+  auto vertex = [&](const core::Vec3& p) { return pool.id(p); };
   std::vector<std::array<int, 3>> tris;
   for (const auto& f : faces) {
     std::vector<int> ring;

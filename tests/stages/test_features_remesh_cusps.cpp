@@ -10,6 +10,7 @@
 #include <tuple>
 #include <vector>
 
+#include "tests/support/rsp_test_meshes.h"
 #include "core/error.h"
 #include "core/mesh.h"
 #include "stages/features/feature_remesh.h"
@@ -28,15 +29,9 @@ core::Mesh fan_prism(int m, double fan) {
   const core::Vec3 A(0, 0, 0), B(1, -t, 0), C(1, t, 0), Z(0, 0, 2);
   const std::vector<std::vector<core::Vec3>> faces = {
       {A, C, B}, {A + Z, B + Z, C + Z}, {A, B, B + Z, A + Z}, {B, C, C + Z, B + Z}, {C, A, A + Z, C + Z}};
-  std::map<std::tuple<long, long, long>, int> id;
-  std::vector<core::Vec3> pos;
-  auto vertex = [&](const core::Vec3& p) {
-    const auto key = std::make_tuple(std::lround(p.x() * 1e9), std::lround(p.y() * 1e9), std::lround(p.z() * 1e9));
-    auto it = id.find(key);
-    if (it != id.end()) return it->second;
-    pos.push_back(p);
-    return id[key] = int(pos.size()) - 1;
-  };
+  rsp::test::VertexPool pool;  // vertices welded at 1e-9
+  std::vector<core::Vec3>& pos = pool.x;
+  auto vertex = [&](const core::Vec3& p) { return pool.id(p); };
   std::vector<std::array<int, 3>> tris;
   for (const auto& f : faces) {
     std::vector<int> ring;

@@ -11,6 +11,7 @@
 #include <tuple>
 #include <vector>
 
+#include "tests/support/rsp_test_meshes.h"
 #include "core/error.h"
 #include "core/mesh.h"
 #include "stages/features/features.h"
@@ -21,15 +22,9 @@ namespace {
 // Box [0, sx] x [0, sy] x [0, sz], each face a regular grid (n[i] cells along axis i), split along one
 // diagonal per cell; outward orientation.
 core::Mesh grid_box(const core::Vec3& size, const std::array<int, 3>& n) {
-  std::map<std::tuple<long, long, long>, int> id;
-  std::vector<core::Vec3> pos;
-  auto vertex = [&](const core::Vec3& p) {
-    const auto key = std::make_tuple(std::lround(p.x() * 1e9), std::lround(p.y() * 1e9), std::lround(p.z() * 1e9));
-    auto it = id.find(key);
-    if (it != id.end()) return it->second;
-    pos.push_back(p);
-    return id[key] = int(pos.size()) - 1;
-  };
+  rsp::test::VertexPool pool;  // vertices welded at 1e-9
+  std::vector<core::Vec3>& pos = pool.x;
+  auto vertex = [&](const core::Vec3& p) { return pool.id(p); };
   std::vector<std::array<int, 3>> tris;
   // Face: fixed axis k at side 0 / 1; the two other axes a, b with a x b along +k.
   for (int k = 0; k < 3; ++k)

@@ -27,20 +27,6 @@ double hash_unit(std::uint64_t a, std::uint64_t b) {
   return 2.0 * (static_cast<double>(z >> 11) / 9007199254740992.0) - 1.0;
 }
 
-// Vertex dedup by rounding to 1e-9 (meshes.py vid()).
-struct VertexPool {
-  std::map<std::tuple<long long, long long, long long>, int> ids;
-  std::vector<core::Vec3> x;
-  int id(const core::Vec3& p) {
-    auto key = std::make_tuple(std::llround(p.x() * 1e9), std::llround(p.y() * 1e9), std::llround(p.z() * 1e9));
-    auto it = ids.find(key);
-    if (it != ids.end()) return it->second;
-    ids.emplace(key, static_cast<int>(x.size()));
-    x.push_back(p);
-    return static_cast<int>(x.size()) - 1;
-  }
-};
-
 void grid_triangles(const std::vector<std::vector<int>>& ids, int n, std::vector<std::array<int, 3>>& t) {
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b) {

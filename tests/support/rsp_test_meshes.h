@@ -2,11 +2,29 @@
 // same vertex order and triangles (jitter uses a deterministic hash instead of numpy's RNG).
 #pragma once
 #include <array>
+#include <cmath>
+#include <map>
+#include <tuple>
 #include <vector>
 
 #include "core/mesh.h"
 
 namespace rsp::test {
+
+// Vertex dedup by rounding to 1e-9 (meshes.py vid()).
+struct VertexPool {
+  std::map<std::tuple<long long, long long, long long>, int> ids;
+  std::vector<core::Vec3> x;
+  int id(const core::Vec3& p) {
+    auto key = std::make_tuple(std::llround(p.x() * 1e9), std::llround(p.y() * 1e9), std::llround(p.z() * 1e9));
+    auto it = ids.find(key);
+    if (it != ids.end()) return it->second;
+    ids.emplace(key, static_cast<int>(x.size()));
+    x.push_back(p);
+    return static_cast<int>(x.size()) - 1;
+  }
+};
+
 
 struct ChartMesh {
   core::Mesh mesh;
