@@ -55,7 +55,8 @@ TEST(RspFeasibilityRestart, ProjectionReachesTheConstraintsWithSmallSteps) {
   EXPECT_TRUE(r.reached);
   EXPECT_LE(r.steps, 12);
   EXPECT_LT(g.cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_DOUBLE_EQ(r.final_max, g.cwiseAbs().maxCoeff());
+  // The reported residual is the returned x's (its Jacobian path may round differently: 6e-18 seen).
+  EXPECT_NEAR(r.final_max, g.cwiseAbs().maxCoeff(), 1e-15);
   // Linear rows are met too: theta_0 = 0.25 as an extra row.
   stages::rsp_detail::LinearRow row;
   const int theta0 = 2 * s.topo.num_vertices();

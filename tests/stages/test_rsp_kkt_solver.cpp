@@ -204,7 +204,13 @@ TEST(RspKktSolver, SchurAndLdltAgreeOnTheRealKktAtZeroAndRandomStates) {
     const VectorXd d2 = ldlt.solve(kkt, k, b, "test");
     EXPECT_LT((k * d1 - b).norm() / b.norm(), 1e-12) << "trial " << trial;
     EXPECT_LT((k * d3 - b).norm() / b.norm(), 1e-12) << "trial " << trial;
-    EXPECT_LT((d1 - d2).norm() / d2.norm(), 1e-8) << "trial " << trial;
+    // Trial 0 (zero start, no features): a constant theta rotation is a near-null direction of K (only
+    // the proximal term fixes it), so the two factorizations may differ along it by round-off times
+    // cond(K); measured 8e-6 relative on an AVX-512 OpenBLAS, 1.6e-13 once the theta mean is removed.
+    VectorXd diff = d1 - d2;
+    const int nf = s->topo.num_faces(), t0 = kkt.num_variables() - nf;
+    if (trial == 0) diff.segment(t0, nf).array() -= diff.segment(t0, nf).mean();
+    EXPECT_LT(diff.norm() / d2.norm(), 1e-8) << "trial " << trial;
   }
   // Trial 0 is the zero start, where S is numerically semi-definite (theta rotation): the diagonal
   // shift keeps it on the Schur path, no LDL^T fallback.
