@@ -14,7 +14,9 @@
 // KKT solver knobs for comparisons in the same binary (environment, rsp_kkt_solver.h):
 // RSP_KKT_RETRY_DC=0 (session-7 order after a failed Cholesky: diagonal shifts only),
 // RSP_KKT_REUSE_BUDGET=N (lagged factorization, N GMRES iterations), RSP_KKT_TAU=X (dc scale),
-// OPENBLAS_NUM_THREADS=N (BLAS threads of the supernodal factorization; default 1).
+// OPENBLAS_NUM_THREADS=N (BLAS threads of the supernodal factorization; default 1),
+// RSP_CHOLMOD_OPENMP=1 (CHOLMOD's own OpenMP regions, serial by default: core/sparse_solver.cpp),
+// OPENBLAS_CORETYPE=X (OpenBLAS kernels; this machine's environment pins Haswell).
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -47,7 +49,7 @@ struct Result {
   // CPU seconds per phase (kkt_solver_totals / kkt_problem_times).
   double kkt_pattern = 0, assemble = 0, evaluate = 0, s_pattern = 0, refill = 0, analyze = 0, numeric = 0,
          failed_s = 0, krylov_s = 0;
-  int failed = 0, evaluations = 0;
+  int failed = 0, evaluations = 0, repeated = 0;
 };
 
 double process_cpu_seconds() {
@@ -105,6 +107,7 @@ Result run_case(int n) {
   r.numeric = tot.numeric_seconds;
   r.failed = tot.failed_factorizations;
   r.failed_s = tot.failed_seconds;
+  r.repeated = tot.repeated_skipped;
   r.krylov_s = tot.solve_seconds;
   return r;
 }
@@ -242,9 +245,10 @@ int main(int argc, char** argv) {
       std::printf("\n");
       if (phases)
         std::printf("       phases (CPU s): kkt pattern %.2f, assemble %.2f, evaluate %.2f (%d), S pattern %.2f, "
-                    "S refill %.2f, analyze %.2f, numeric %.2f (failed %d: %.2f), krylov %.2f, other %.2f\n",
+                    "S refill %.2f, analyze %.2f, numeric %.2f (failed %d: %.2f; repeated matrix, skipped: %d), krylov %.2f, "
+                    "other %.2f\n",
                     r.kkt_pattern, r.assemble, r.evaluate, r.evaluations, r.s_pattern, r.refill, r.analyze, r.numeric,
-                    r.failed, r.failed_s, r.krylov_s,
+                    r.failed, r.failed_s, r.repeated, r.krylov_s,
                     r.cpu - (r.kkt_pattern + r.assemble + r.evaluate + r.s_pattern + r.refill + r.analyze + r.numeric +
                              r.krylov_s));
       std::fflush(stdout);

@@ -6,10 +6,37 @@
 
 #include "core/error.h"
 
-#ifdef RSP_HAVE_OPENBLAS
 #include <cstdlib>
+#include <cstring>
+
+#ifdef RSP_HAVE_OPENBLAS
 extern "C" char* openblas_get_corename(void);
 extern "C" void openblas_set_num_threads(int num_threads);
+#endif
+
+#ifdef RSP_HAVE_SUITESPARSE
+#include <dlfcn.h>
+// CHOLMOD's OpenMP regions run serially on the calling thread (issue 3). Debian's CHOLMOD 3.0 is
+// built with OpenMP and opens a parallel region of CHOLMOD_OMP_NUM_THREADS (a compile-time 4, no
+// run-time option) around the assembly loops of every supernode update; each region ends in a futex
+// wake system call, also with OMP_THREAD_LIMIT=1. On the 2-core VM that cost most of the supernodal
+// factorization: 50k-face rsp Schur complement (7 GFlop), 0.72 -> 0.32 s CPU per factorization
+// (measured with the same matrix). This definition interposes libgomp's GOMP_parallel (GCC's entry
+// of `#pragma omp parallel`; rsp itself uses no OpenMP): the outlined region runs once, where
+// omp_get_num_threads() = 1 gives it every iteration of its static loop, as for an orphaned
+// construct. The factor is bitwise the same (the loops write disjoint entries). The environment
+// variable RSP_CHOLMOD_OPENMP=1 forwards to libgomp instead (benchmark comparisons).
+extern "C" void GOMP_parallel(void (*fn)(void*), void* data, unsigned num_threads, unsigned flags) {
+  using Real = void (*)(void (*)(void*), void*, unsigned, unsigned);
+  static const Real real = std::getenv("RSP_CHOLMOD_OPENMP") && std::strcmp(std::getenv("RSP_CHOLMOD_OPENMP"), "0") != 0
+                               ? reinterpret_cast<Real>(dlsym(RTLD_NEXT, "GOMP_parallel"))
+                               : nullptr;
+  if (real) {
+    real(fn, data, num_threads, flags);
+    return;
+  }
+  fn(data);
+}
 #endif
 
 #ifdef RSP_HAVE_SUITESPARSE
@@ -18,6 +45,19 @@ extern "C" void openblas_set_num_threads(int num_threads);
 #endif
 
 namespace rsp::core {
+
+#ifdef RSP_HAVE_OPENBLAS
+namespace {
+// Once per process, before the first factorization.
+void configure_openblas() {
+  static const bool done = [] {
+    if (!std::getenv("OPENBLAS_NUM_THREADS")) openblas_set_num_threads(1);
+    return true;
+  }();
+  (void)done;
+}
+}  // namespace
+#endif
 
 struct SparseSolver::Impl {
 #ifdef RSP_HAVE_SUITESPARSE
@@ -50,11 +90,7 @@ SparseSolver::SparseSolver(SolverKind kind) : kind_(kind), impl_(std::make_uniqu
   // One BLAS thread unless OPENBLAS_NUM_THREADS says otherwise: on the shared 2-core machines
   // OpenBLAS's spinning worker threads cost 2.5x CPU time in the supernodal factorization (50k-face
   // rsp solve: 19.7 s against 7.7 s CPU, measured under load).
-  static const bool threads_set = [] {
-    if (!std::getenv("OPENBLAS_NUM_THREADS")) openblas_set_num_threads(1);
-    return true;
-  }();
-  (void)threads_set;
+  configure_openblas();
 #endif
   if (kind == SolverKind::spd) {
     impl_->spd = std::make_unique<Impl::Spd>();

@@ -18,46 +18,86 @@ KktSchurSpd::KktSchurSpd(int n, core::SparseOrdering ordering) : n_(n), solver_(
 }
 
 void KktSchurSpd::build_pattern(const core::SparseMatrix& k) {
+  // Column by column with a marker array instead of triplets (0.69 -> ~0.1 s at 50k faces: the
+  // 2.7M-entry triplet and pair lists mostly cost page faults); the pattern and the slot order
+  // (h_*, p_* below) are exactly those of the triplet construction of session 8.
   const int* outer = k.outerIndexPtr();
   const int* inner = k.innerIndexPtr();
   const int size = static_cast<int>(k.cols());
   RSP_ASSERT(k.rows() == size && n_ <= size, "KktSchurSpd: bad KKT size " << k.rows() << "x" << k.cols());
-  std::vector<Eigen::Triplet<double, int>> trips;
-  std::vector<std::pair<int, int>> h_rc, p_rc;
-  for (int c = 0; c < n_; ++c)
-    for (int q = outer[c]; q < outer[c + 1]; ++q)
-      if (inner[q] >= c && inner[q] < n_) {
-        h_src_.push_back(q);
-        h_rc.emplace_back(inner[q], c);
-      }
-  for (int d = n_; d < size; ++d) {
-    int end = outer[d];
-    while (end < outer[d + 1] && inner[end] < n_) ++end;  // rows sorted: primal rows first
-    for (int qa = outer[d]; qa < end; ++qa)
-      for (int qb = outer[d]; qb <= qa; ++qb) {  // inner[qa] >= inner[qb]: lower triangle
-        p_a_.push_back(qa);
-        p_b_.push_back(qb);
-        p_rc.emplace_back(inner[qa], inner[qb]);
-      }
+  const int m = size - n_;
+  // Primal rows of each dual column d (rows sorted: primal rows first): [outer[n + d], b_end[d]).
+  std::vector<int> b_end(m);
+  size_t num_p = 0;
+  for (int d = 0; d < m; ++d) {
+    int end = outer[n_ + d];
+    while (end < outer[n_ + d + 1] && inner[end] < n_) ++end;
+    b_end[d] = end;
+    const size_t len = static_cast<size_t>(end - outer[n_ + d]);
+    num_p += len * (len + 1) / 2;
   }
-  trips.reserve(h_rc.size() + p_rc.size() + n_);
-  for (const auto& [r, c] : h_rc) trips.emplace_back(r, c, 1.0);
-  for (const auto& [r, c] : p_rc) trips.emplace_back(r, c, 1.0);
-  for (int c = 0; c < n_; ++c) trips.emplace_back(c, c, 1.0);  // explicit diagonal
+  // B^T by primal column (counting sort): the dual columns that touch primal column c, ascending.
+  std::vector<int> bt_outer(n_ + 1, 0), bt_cols;
+  for (int d = 0; d < m; ++d)
+    for (int q = outer[n_ + d]; q < b_end[d]; ++q) ++bt_outer[inner[q] + 1];
+  for (int c = 0; c < n_; ++c) bt_outer[c + 1] += bt_outer[c];
+  bt_cols.resize(bt_outer[n_]);
+  {
+    std::vector<int> fill(bt_outer.begin(), bt_outer.end() - 1);
+    for (int d = 0; d < m; ++d)
+      for (int q = outer[n_ + d]; q < b_end[d]; ++q) bt_cols[fill[inner[q]]++] = d;
+  }
+  // Lower pattern of S = H + B^T B (+ the diagonal): column c holds the rows r >= c of H's column c
+  // and of every dual column that touches c.
+  std::vector<int> s_outer(n_ + 1, 0), s_inner, mark(n_, -1), rows;
+  s_inner.reserve(static_cast<size_t>(outer[n_]) + num_p / 2 + n_);
+  h_src_.clear();
+  h_dst_.clear();
+  std::vector<int> pos(n_, -1);
+  for (int c = 0; c < n_; ++c) {
+    rows.clear();
+    auto add = [&](int r) {
+      if (mark[r] != c) mark[r] = c, rows.push_back(r);
+    };
+    add(c);
+    for (int q = outer[c]; q < outer[c + 1]; ++q)
+      if (inner[q] >= c && inner[q] < n_) add(inner[q]);
+    for (int t = bt_outer[c]; t < bt_outer[c + 1]; ++t) {
+      const int d = bt_cols[t];
+      for (int q = b_end[d] - 1; q >= outer[n_ + d] && inner[q] >= c; --q) add(inner[q]);
+    }
+    std::sort(rows.begin(), rows.end());
+    for (int r : rows) pos[r] = static_cast<int>(s_inner.size()), s_inner.push_back(r);
+    s_outer[c + 1] = static_cast<int>(s_inner.size());
+    for (int q = outer[c]; q < outer[c + 1]; ++q)
+      if (inner[q] >= c && inner[q] < n_) h_src_.push_back(q), h_dst_.push_back(pos[inner[q]]);
+  }
+  const int nnz = static_cast<int>(s_inner.size());
   s_.resize(n_, n_);
-  s_.setFromTriplets(trips.begin(), trips.end());
-  s_.makeCompressed();
+  s_.resizeNonZeros(nnz);
+  std::copy(s_outer.begin(), s_outer.end(), s_.outerIndexPtr());
+  std::copy(s_inner.begin(), s_inner.end(), s_.innerIndexPtr());
+  std::fill(s_.valuePtr(), s_.valuePtr() + nnz, 0.0);
   auto index = [&](int r, int c) {
     const int* b = s_.innerIndexPtr() + s_.outerIndexPtr()[c];
     const int* e = s_.innerIndexPtr() + s_.outerIndexPtr()[c + 1];
     return static_cast<int>(std::lower_bound(b, e, r) - s_.innerIndexPtr());
   };
-  h_dst_.resize(h_rc.size());
-  for (size_t i = 0; i < h_rc.size(); ++i) h_dst_[i] = index(h_rc[i].first, h_rc[i].second);
-  p_dst_.resize(p_rc.size());
-  for (size_t i = 0; i < p_rc.size(); ++i) p_dst_[i] = index(p_rc[i].first, p_rc[i].second);
+  p_a_.clear();
+  p_b_.clear();
+  p_dst_.clear();
+  p_a_.reserve(num_p);
+  p_b_.reserve(num_p);
+  p_dst_.reserve(num_p);
+  for (int d = 0; d < m; ++d)
+    for (int qa = outer[n_ + d]; qa < b_end[d]; ++qa)
+      for (int qb = outer[n_ + d]; qb <= qa; ++qb) {  // inner[qa] >= inner[qb]: lower triangle
+        p_a_.push_back(qa);
+        p_b_.push_back(qb);
+        p_dst_.push_back(index(inner[qa], inner[qb]));
+      }
   diag_.resize(n_);
-  for (int c = 0; c < n_; ++c) diag_[c] = index(c, c);
+  for (int c = 0; c < n_; ++c) diag_[c] = s_outer[c];  // rows r >= c sorted: the diagonal comes first
 }
 
 void KktSchurSpd::factorize(const core::SparseMatrix& k, double dc, double diag_shift) {

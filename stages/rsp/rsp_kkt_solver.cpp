@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <limits>
 
@@ -73,7 +74,20 @@ KktSolver::KktSolver(KktMethod method)
     reuse_budget_ = std::max(0, std::atoi(e));
 }
 
+bool KktSolver::HeldValues::same(const core::SparseMatrix& a) const {
+  const size_t nnz = static_cast<size_t>(a.nonZeros());
+  return state != 0 && values.size() == nnz && std::memcmp(values.data(), a.valuePtr(), nnz * sizeof(double)) == 0;
+}
+
+void KktSolver::HeldValues::hold(const core::SparseMatrix& a, bool ok) {
+  values.assign(a.valuePtr(), a.valuePtr() + a.nonZeros());
+  state = ok ? 1 : 2;
+}
+
 void KktSolver::begin_solve() {
+  schur_held_.clear();
+  ldlt_held_.clear();
+  lu_held_.clear();
   schur_factored_ = false;
   factor_shift_ = -1.0;
   last_shift_ = kUntested;
@@ -91,6 +105,9 @@ void KktSolver::check_pattern(const core::SparseMatrix& k) {
   if (h == 0) h = 1;
   if (h == pattern_hash_) return;
   if (pattern_hash_ != 0) {  // a new pattern: new Schur pattern map and symbolic analyses
+    schur_held_.clear();
+    ldlt_held_.clear();
+    lu_held_.clear();
     schur_.reset();
     schur_factored_ = false;
     factor_shift_ = -1.0;
@@ -112,6 +129,7 @@ bool KktSolver::solve_if_convex(KktProblem& kkt, const core::SparseMatrix& k, co
     // factorization alone is the inertia test, the step comes from LDL^T / LU directly.
     --convex_skip_gmres_;
     const double t0 = cpu_seconds();
+    schur_held_.clear();  // not solve_schur()'s attempt sequence
     last_shift_ = factor_shift_ = -1.0;
     for (double shift : {0.0, 1e-10}) {  // shift 0 first, as in solve_schur()
       try {
@@ -191,36 +209,49 @@ bool KktSolver::solve_schur(KktProblem& kkt, const core::SparseMatrix& k, const 
   // (1 - 1/c) B^T B / dc is a stronger test than S(dc) (S(c dc) positive definite => S(dc) too),
   // so its shift 0 passes the inertia test honestly; it preconditions GMRES in 2 iterations (dc x
   // 1e3 .. 1e4: 2, 1e5: 3, 1e2: Cholesky fails too) where the shift 1e-10 took 57 (5.5 s CPU).
-  schur_factored_ = false;
-  const double dc = schur_regularization(k, n);
-  const double t0 = cpu_seconds();
-  // The inertia test (max_shift 1e-10) also starts at shift 0: a shifted S preconditions GMRES much
-  // worse (M6: 27 GMRES iterations per solve instead of 1, 2.4x the solve's CPU), and a plain S that
-  // factors is the same answer to the test as a shifted one.
-  last_shift_ = -1.0;
-  factor_shift_ = -1.0;
-  struct Attempt {
-    double dc_scale, shift;
-  };
-  for (const Attempt a : {Attempt{1, 0.0}, Attempt{retry_dc_scale_, 0.0}, Attempt{1, 1e-10}, Attempt{1, 1e-8}, Attempt{1, 1e-6}}) {
-    if (a.shift > max_shift) break;
-    if (!(a.dc_scale > 0)) continue;
-    try {
-      factor_schur(k, a.dc_scale * dc, a.shift);
-      schur_factored_ = true;
-      last_shift_ = factor_shift_ = a.shift;
-      if (trace && (a.shift > 0 || a.dc_scale != 1))
-        std::fprintf(stderr, "kkt schur: diagonal shift %.0e, dc x %.0e\n", a.shift, a.dc_scale);
-      break;
-    } catch (const Error&) {
+  // The held factorization came from this attempt sequence on bitwise the same k, and its shift is
+  // within max_shift (the attempts are tried in a fixed order, so the sequence would stop at it
+  // again): the factorization is skipped, the solve below is the same.
+  const bool repeated = schur_factored_ && schur_held_.state == 1 && schur_held_retry_dc_ == retry_dc_scale_ &&
+                        factor_shift_ >= 0.0 && factor_shift_ <= max_shift && schur_held_.same(k);
+  if (repeated) {
+    ++tot.repeated_skipped;
+    last_shift_ = factor_shift_;
+  } else {
+    schur_factored_ = false;
+    schur_held_.clear();
+    const double dc = schur_regularization(k, n);
+    const double t0 = cpu_seconds();
+    // The inertia test (max_shift 1e-10) also starts at shift 0: a shifted S preconditions GMRES much
+    // worse (M6: 27 GMRES iterations per solve instead of 1, 2.4x the solve's CPU), and a plain S that
+    // factors is the same answer to the test as a shifted one.
+    last_shift_ = -1.0;
+    factor_shift_ = -1.0;
+    struct Attempt {
+      double dc_scale, shift;
+    };
+    for (const Attempt a : {Attempt{1, 0.0}, Attempt{retry_dc_scale_, 0.0}, Attempt{1, 1e-10}, Attempt{1, 1e-8}, Attempt{1, 1e-6}}) {
+      if (a.shift > max_shift) break;
+      if (!(a.dc_scale > 0)) continue;
+      try {
+        factor_schur(k, a.dc_scale * dc, a.shift);
+        schur_factored_ = true;
+        last_shift_ = factor_shift_ = a.shift;
+        if (trace && (a.shift > 0 || a.dc_scale != 1))
+          std::fprintf(stderr, "kkt schur: diagonal shift %.0e, dc x %.0e\n", a.shift, a.dc_scale);
+        break;
+      } catch (const Error&) {
+      }
     }
+    tot.factor_seconds += cpu_seconds() - t0;
+    if (!schur_factored_) return false;  // S not positive definite: LDL^T / LU below
+    schur_held_.hold(k, true);
+    schur_held_retry_dc_ = retry_dc_scale_;
+    ++tot.factorizations;
+    tot.nnz_factor = schur_->stats().nnz_factor;
+    tot.flops = schur_->stats().flops;
   }
-  tot.factor_seconds += cpu_seconds() - t0;
-  if (!schur_factored_) return false;  // S not positive definite: LDL^T / LU below
   if (factored) *factored = true;
-  ++tot.factorizations;
-  tot.nnz_factor = schur_->stats().nnz_factor;
-  tot.flops = schur_->stats().flops;
   const double t1 = cpu_seconds();
   d = schur_->apply(b);
   if (warm.size() == d.size() && warm_rel < (b - k * d).norm() / std::max(b.norm(), 1e-300)) d = warm;
@@ -298,10 +329,22 @@ VectorXd KktSolver::solve_ldlt(KktProblem& kkt, const core::SparseMatrix& k, con
     const double t0 = cpu_seconds();
     const core::SparseMatrix& kr = kkt.regularized(kDualRegularization);
     if (!ldlt_analyzed_) ldlt_.analyze(kr), ldlt_analyzed_ = true;
-    ldlt_.factorize(kr);
+    if (ldlt_held_.same(kr)) {  // bitwise the matrix of the held factorization (see HeldValues)
+      ++tot.repeated_skipped;
+      if (ldlt_held_.state == 2) throw Error(ErrorCode::stage_failed, "LDL^T: zero pivot (repeated matrix)");
+    } else {
+      ldlt_held_.clear();
+      try {
+        ldlt_.factorize(kr);
+      } catch (const Error&) {
+        ldlt_held_.hold(kr, false);
+        throw;
+      }
+      ldlt_held_.hold(kr, true);
+      ++tot.factorizations;
+    }
     const double t1 = cpu_seconds();
     tot.factor_seconds += t1 - t0;
-    ++tot.factorizations;
     if (method_ == KktMethod::ldlt) tot.nnz_factor = ldlt_.stats().nnz_factor, tot.flops = ldlt_.stats().flops;
     d = ldlt_.solve_refined(k, b, 10, kSolveTolerance, &rel);
     if (std::getenv("RSP_KKT_TRACE"))
@@ -314,7 +357,19 @@ VectorXd KktSolver::solve_ldlt(KktProblem& kkt, const core::SparseMatrix& k, con
   if (!(rel <= kAcceptTolerance)) {
     try {
       if (!lu_analyzed_) lu_.analyze(k), lu_analyzed_ = true;
-      lu_.factorize(k);
+      if (lu_held_.same(k)) {  // bitwise the matrix of the held factorization (see HeldValues)
+        ++tot.repeated_skipped;
+        if (lu_held_.state == 2) throw Error(ErrorCode::stage_failed, "LU: numerically singular (repeated matrix)");
+      } else {
+        lu_held_.clear();
+        try {
+          lu_.factorize(k);
+        } catch (const Error&) {
+          lu_held_.hold(k, false);
+          throw;
+        }
+        lu_held_.hold(k, true);
+      }
     } catch (const Error& e) {
       throw Error(ErrorCode::stage_failed, "rsp: KKT factorization failed at " + context + ": " + e.what());
     }

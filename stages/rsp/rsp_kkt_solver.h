@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/sparse_solver.h"
 #include "stages/rsp/kkt_schur.h"
@@ -32,6 +33,9 @@ struct KktSolverTotals {
   double pattern_seconds = 0, refill_seconds = 0, analyze_seconds = 0, numeric_seconds = 0;
   int failed_factorizations = 0;
   double failed_seconds = 0;
+  // Factorizations skipped because the matrix was bitwise the one of the held factorization (the
+  // merit line search's second-order correction re-solves with its step's KKT matrix).
+  int repeated_skipped = 0;
   double nnz_factor = 0, flops = 0;              // of the last analysis
 };
 KktSolverTotals& kkt_solver_totals();
@@ -84,6 +88,19 @@ class KktSolver {
 
   // Drops the pattern-dependent state when k's pattern differs from the one it was built for.
   void check_pattern(const core::SparseMatrix& k);
+
+  // Values of the matrix behind a held factorization. A factorization is deterministic, so a solve
+  // with bitwise the same matrix (and the same attempt sequence) skips it: the step is bitwise the
+  // one a fresh factorization gives.
+  struct HeldValues {
+    std::vector<double> values;
+    int state = 0;  // 0 none, 1 factored, 2 failed
+    bool same(const core::SparseMatrix& a) const;
+    void hold(const core::SparseMatrix& a, bool ok);
+    void clear() { state = 0; }
+  };
+  HeldValues schur_held_, ldlt_held_, lu_held_;
+  double schur_held_retry_dc_ = 0;  // retry_dc_scale_ of the held Schur attempt sequence
 
   KktMethod method_;
   unsigned long long pattern_hash_ = 0;  // of k's size, outer and inner indices (0 = none yet)

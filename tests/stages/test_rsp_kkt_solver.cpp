@@ -22,6 +22,7 @@
 #include "stages/rsp/rsp_kkt_solver.h"
 #include "stages/rsp/rsp_objective.h"
 #include "stages/rsp/rsp_solver.h"
+#include "stages/rsp/slot_matrix.h"
 
 namespace rsp {
 namespace {
@@ -417,6 +418,75 @@ TEST(RspKktSolver, LaggedFactorizationSolvesToTheToleranceAndKeepsTheInertiaTest
     EXPECT_FALSE(solver.solve_if_convex(kkt, k, kkt.rhs(st), d, "test"));
   }
   EXPECT_EQ(tot.reuses - t2.reuses, 0);
+}
+
+TEST(RspKktSolver, RepeatedMatrixSkipsTheFactorizationAndGivesBitwiseTheFreshStep) {
+  // The merit line search's second-order correction re-solves with its step's KKT matrix: the held
+  // factorization is reused (no new one), and the solution is bitwise that of a fresh solver; a
+  // changed matrix (proximal increase) is factored again. Same for the LDL^T path.
+  auto s = make_real_kkt(6);
+  stages::rsp_detail::KktProblem& kkt = *s->kkt;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  stages::rsp_detail::State st = small_multiplier_state(kkt, rng, u);
+  kkt.evaluate(st);
+  auto& tot = stages::rsp_detail::kkt_solver_totals();
+  for (KktMethod method : {KktMethod::schur, KktMethod::ldlt}) {
+    KktSolver solver(method), fresh(method);
+    const VectorXd b = kkt.rhs(st);
+    VectorXd rc = VectorXd::Zero(b.size());  // a second right-hand side (constraint rows only)
+    rc.tail(kkt.num_residual_rows() + kkt.num_linear_rows()) = b.tail(kkt.num_residual_rows() + kkt.num_linear_rows());
+    const VectorXd d1 = solver.solve(kkt, kkt.assemble(st), b, "test");
+    const stages::rsp_detail::KktSolverTotals t1 = tot;
+    const core::SparseMatrix& k = kkt.assemble(st);  // bitwise the same values again
+    const VectorXd d2 = solver.solve(kkt, k, rc, "test");
+    const stages::rsp_detail::KktSolverTotals t2 = tot;
+    EXPECT_EQ(t2.factorizations, t1.factorizations);
+    EXPECT_EQ(t2.repeated_skipped - t1.repeated_skipped, 1);
+    const VectorXd d2_fresh = fresh.solve(kkt, kkt.assemble(st), rc, "test");
+    EXPECT_EQ((d2 - d2_fresh).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_LT((k * d2 - rc).norm() / rc.norm(), 1e-12);
+    const stages::rsp_detail::KktSolverTotals t3 = tot;
+    const core::SparseMatrix& k_extra = kkt.assemble(st, 1e-3);
+    const VectorXd d3 = solver.solve(kkt, k_extra, b, "test");
+    EXPECT_EQ(tot.factorizations - t3.factorizations, 1);
+    EXPECT_EQ(tot.repeated_skipped, t3.repeated_skipped);
+    EXPECT_LT((k_extra * d3 - b).norm() / b.norm(), 1e-12);
+    EXPECT_GT((d3 - d1).norm(), 0.0);
+  }
+}
+
+TEST(RspSlotMatrix, PatternSlotsAndSumsEqualSetFromTriplets) {
+  // SlotMatrix::finalize (counting sort by column) against Eigen's setFromTriplets on random entries
+  // with duplicates: the same compressed pattern, and each slot adds into its (row, column) entry.
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int rows = 1 + static_cast<int>(rng() % 30), cols = 1 + static_cast<int>(rng() % 30);
+    const int count = static_cast<int>(rng() % 400);
+    stages::rsp_detail::SlotMatrix a(rows, cols);
+    std::vector<Eigen::Triplet<double, int>> trips;
+    std::vector<double> vals;
+    for (int e = 0; e < count; ++e) {
+      const int r = static_cast<int>(rng() % rows), c = static_cast<int>(rng() % cols);
+      a.add(r, c);
+      vals.push_back(1.0 + e);
+      trips.emplace_back(r, c, vals.back());
+    }
+    a.finalize();
+    core::SparseMatrix ref(rows, cols);
+    ref.setFromTriplets(trips.begin(), trips.end());
+    ref.makeCompressed();
+    a.set_zero();
+    for (int e = 0; e < count; ++e) a.accumulate(e, vals[e]);
+    const core::SparseMatrix& m = a.matrix();
+    ASSERT_TRUE(m.isCompressed());
+    ASSERT_EQ(m.nonZeros(), ref.nonZeros()) << "trial " << trial;
+    for (int c = 0; c <= cols; ++c) EXPECT_EQ(m.outerIndexPtr()[c], ref.outerIndexPtr()[c]);
+    for (int q = 0; q < ref.nonZeros(); ++q) {
+      EXPECT_EQ(m.innerIndexPtr()[q], ref.innerIndexPtr()[q]);
+      EXPECT_EQ(m.valuePtr()[q], ref.valuePtr()[q]);
+    }
+  }
 }
 
 }  // namespace
