@@ -22,6 +22,9 @@
 //   --session7: the session-7 behaviour (cone_separation_tied = false);
 //   --near-cone N: quantize.retry_near_cone_max_faces = N;
 //   --offsets D: quantize.cone_offset_max_distance = D (close cone pairs' offsets rounded first; 0: off);
+//   --fold-clusters N: quantize.retry_max_fold_clusters = N (same-scale retries only when the plain
+//   attempt leaves at most N clusters of non-positive faces; -1: always retry);
+//   --offsets-near-folds: quantize.cone_offset_retry_near_folds = true;
 //   --no-guard: untangle without the angle-sum guard (quantize.untangle_angle_guard = false);
 //   --run-all: also run rsp on the meshes where it is known not to converge yet (otherwise their
 //   rows say "rsp failed" without running it). A stage that throws is reported in its row.
@@ -79,6 +82,8 @@ double g_max_seconds_per_scale = -1.0;  // --max-seconds-per-scale S
 bool g_no_ordering_reuse = false;        // --no-ordering-reuse
 bool g_old6 = false;  // --session6: the session-6 defaults of the options added in session 7
 int g_near_cone = -1;
+int g_fold_clusters = -2;  // --fold-clusters N: quantize.retry_max_fold_clusters (-2: the default)
+bool g_offsets_near_folds = false;  // --offsets-near-folds
 double g_offsets = -1.0;  // --offsets D: quantize.cone_offset_max_distance = D (0: off)
 bool g_session7 = false;  // --session7: the options added in session 8 off (cone_separation_tied = false)
 bool g_no_pin = false;  // --no-pin: quantize.pin_cone_feature_offsets = false  // --near-cone N: quantize.retry_near_cone_max_faces = N
@@ -211,6 +216,8 @@ void census(const std::string& path) {
       if (g_session7) opt.cone_separation_tied = false;
       if (g_near_cone >= 0) opt.retry_near_cone_max_faces = g_near_cone;
       if (g_offsets >= 0.0) opt.cone_offset_max_distance = g_offsets;
+      if (g_offsets_near_folds) opt.cone_offset_retry_near_folds = true;
+      if (g_fold_clusters >= -1) opt.retry_max_fold_clusters = g_fold_clusters;
       const auto t0 = Clock::now();
       const std::clock_t c0 = std::clock();
       auto cpu = [&]() { return double(std::clock() - c0) / CLOCKS_PER_SEC; };
@@ -278,6 +285,10 @@ int main(int argc, char** argv) {
       g_old6 = true;
     } else if (a == "--offsets" && i + 1 < argc) {
       g_offsets = std::stod(argv[++i]);
+    } else if (a == "--offsets-near-folds") {
+      g_offsets_near_folds = true;
+    } else if (a == "--fold-clusters" && i + 1 < argc) {
+      g_fold_clusters = std::stoi(argv[++i]);
     } else if (a == "--near-cone" && i + 1 < argc) {
       g_near_cone = std::stoi(argv[++i]);
     } else if (a == "--session5") {

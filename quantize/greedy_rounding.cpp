@@ -1,9 +1,10 @@
 // Greedy MIQ-style rounding (QUANTIZE_EXTRACT.md 3.1, 6.3 "Q-baseline"): integer set = cone
 // coordinates, feature/boundary iso-values and cut translations; after each rounded batch the
 // seamless map is re-solved in the reduced variables (cotan least squares to the scaled map).
+// One attempt at one scale (rounding_attempt.h); which attempts run and how the scale grows is the
+// retry schedule (retry_schedule.cpp).
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <memory>
 #include <cmath>
 #include <cstdlib>
@@ -28,6 +29,7 @@
 #include "quantize/local_repair.h"
 #include "quantize/quantize.h"
 #include "quantize/reduced_solve.h"
+#include "quantize/rounding_attempt.h"
 #include "quantize/untangle.h"
 
 namespace rsp::quantize {
@@ -36,6 +38,7 @@ using core::HalfedgeMesh;
 using core::VariableReducer;
 using Eigen::Vector2d;
 using Term = VariableReducer::Term;
+using namespace detail;
 
 namespace {
 
@@ -44,27 +47,11 @@ struct IntegerFunctional {
   int priority_class = 0;  // rounding order: 0 cones, 1 cut nodes, 2 feature iso-values, 3 cut translations
 };
 
-struct Problem {
-  const SeamlessMap* map = nullptr;
-  HalfedgeMesh topo;
-  DiskCharts charts;
-  std::vector<double> weight;     // #H cotan weight of the halfedge
-  std::vector<int> feature_axis;  // #E: constant coordinate (0 u, 1 v) in chart(face(h0)); -1 none
-  int num_cones = 0;
-  std::vector<Vector2d> target_uv;  // #H: disk-chart uv at scale 1 the rounding fits (untangled input)
-  std::vector<std::array<Vector2d, 3>> shape3d;  // #F: 3D triangle in a local frame, scaled to the uv area
-  std::vector<std::array<int, 3>> disk_faces;    // #F: disk vertices of the corners
-  std::clock_t deadline = std::numeric_limits<std::clock_t>::max();  // process CPU clock (max_seconds)
-  std::clock_t scale_deadline = std::numeric_limits<std::clock_t>::max();  // current scale (max_seconds_per_scale)
-};
-
 int var(int dv, int k) { return 2 * dv + k; }
 
-bool out_of_time(const Problem& p) { return std::clock() > std::min(p.deadline, p.scale_deadline); }
-const char* const kTimeBudget = "time budget exceeded (quantize.max_seconds)";
-const char* const kScaleTimeBudget = "scale time budget exceeded (quantize.max_seconds_per_scale): next scale";
+}  // namespace
 
-Problem make_problem(const SeamlessMap& map) {
+Problem detail::make_problem(const SeamlessMap& map) {
   Problem p;
   p.map = &map;
   p.topo = HalfedgeMesh(map.mesh.triangles, map.mesh.num_vertices());
@@ -115,6 +102,8 @@ Problem make_problem(const SeamlessMap& map) {
   p.target_uv = p.charts.corner_uv;
   return p;
 }
+
+namespace {
 
 // Seam (4.4 form A: rotational seamlessness across cuts) and alignment rows.
 void add_map_constraints(const Problem& p, VariableReducer& red) {
@@ -220,34 +209,37 @@ UntangleReport untangle_input(Problem& p, bool angle_guard) {
   return rep;
 }
 
-struct AttemptResult {
-  bool valid = false;
-  std::string outcome;
-  IntegerGridMap igm;
-  IgmValidity validity;
-  int solves = 0;
-  int num_integer = 0;
-  int non_positive_before_stiffening = -1;
-  int stiffening_iterations = 0;
-  int parity_fixes = 0;
-  int non_positive_after_untangle = -1;
-  int stuck_faces = 0;
-  std::string untangle_log;
-  int num_merged_cones = 0;
-  int num_cone_offset_pairs = 0;         // close cone pairs whose offsets were rounded first
-  int far_roundings = 0;                 // values committed more than one unit from the continuous value
-  int local_repair_moves = 0;            // integer rows moved by the local repair
-  int non_positive_before_local_repair = -1;
-  std::vector<int> collapsed_cone_ints;  // see the cone separation retry in quantize_seamless_map
-  std::set<int> parity_first;            // integers of a parity conflict (the value left open and the
-                                         // ones it forced off the integers): rounded first in a retry
-};
+}  // namespace
+
+int detail::count_face_clusters(const HalfedgeMesh& topo, const std::vector<int>& faces) {
+  // union-find over the faces; two faces are joined when they share a mesh vertex
+  std::vector<int> parent(faces.size());
+  for (size_t i = 0; i < faces.size(); ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::vector<int> owner(topo.num_vertices(), -1);
+  int clusters = static_cast<int>(faces.size());
+  for (size_t i = 0; i < faces.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      const int v = topo.from(3 * faces[i] + c);
+      if (owner[v] < 0) {
+        owner[v] = static_cast<int>(i);
+        continue;
+      }
+      const int a = find(owner[v]), b = find(static_cast<int>(i));
+      if (a != b) parent[a] = b, --clusters;
+    }
+  return clusters;
+}
 
 // second_choice: integer functionals rounded to their second-nearest integer (cone separation retry).
 // first: integer functionals rounded before every class (parity conflict retry: backtracking over
 // the batches that fixed their holonomy to a half integer).
-AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt,
-                      const std::set<int>& second_choice = {}, const std::set<int>& first = {}) {
+AttemptResult detail::attempt(const Problem& p, double scale, const QuantizeOptions& opt,
+                              const std::set<int>& second_choice, const std::set<int>& first,
+                              double close_cone_probe_distance) {
   AttemptResult res;
   const auto& topo = p.topo;
   const auto& ch = p.charts;
@@ -380,6 +372,17 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
   };
 
   solve();
+  // Cones of close pairs in the continuous solution (close_cone_probe_distance; the cone offset
+  // retry's pairs, cone_offsets.h): the schedule asks whether a failure is near one of them.
+  std::vector<char> close_pair_cone;
+  if (close_cone_probe_distance > 0.0) {
+    close_pair_cone.assign(topo.num_vertices(), 0);
+    std::vector<int> disk_to_mesh(ndv, -1);
+    for (int h = 0; h < nh; ++h) disk_to_mesh[dv[h]] = topo.from(h);
+    for (const auto& [da, db] :
+         close_cone_pairs(topo, ch.edge_cut, dv, p.map->vertex_index_quarters, x, close_cone_probe_distance))
+      close_pair_cone[disk_to_mesh[da]] = close_pair_cone[disk_to_mesh[db]] = 1;
+  }
   // Cone-feature offsets (issue 5, M6 / S9 / M9 4k: a -1/4 cone 0.2-0.6 units off a feature line it
   // shares a face with is rounded onto the line, sometimes through a translation, and the face
   // degenerates): pin the cone's coordinate across the line to the line's value +-1 (the side of the
@@ -1006,6 +1009,22 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
   std::string cause;
   if (!res.validity.valid) {
     const std::vector<int> still = non_positive();
+    res.non_positive_clusters = count_face_clusters(topo, still);
+    if (!close_pair_cone.empty()) {  // faces left within 2 edge-neighbour rings of a close-pair cone
+      std::set<int> near(still.begin(), still.end());
+      std::vector<int> front(still.begin(), still.end()), nx;
+      for (int ring = 0; ring < 2; ++ring, front.swap(nx)) {
+        nx.clear();
+        for (const int f : front)
+          for (int c = 0; c < 3; ++c) {
+            const int tw = topo.twin(3 * f + c);
+            if (tw >= 0 && near.insert(HalfedgeMesh::face(tw)).second) nx.push_back(HalfedgeMesh::face(tw));
+          }
+      }
+      res.near_close_cone_pair = false;
+      for (const int g : near)
+        for (int c = 0; c < 3; ++c) res.near_close_cone_pair = res.near_close_cone_pair || close_pair_cone[topo.from(3 * g + c)];
+    }
     std::set<int> listed;
     int faces_without_cone = 0;
     for (size_t i = 0; i < still.size() && listed.size() < 6; ++i) {
@@ -1089,7 +1108,6 @@ AttemptResult attempt(const Problem& p, double scale, const QuantizeOptions& opt
   return res;
 }
 
-}  // namespace
 
 double uv_scale_for_target(const SeamlessMap& map, const QuantizeOptions& opt, double* target_quads) {
   double uv_area = 0.0, area3 = 0.0;
@@ -1130,14 +1148,9 @@ UntangleReport untangle_seamless_map(SeamlessMap& map, bool angle_guard) {
   return rep;
 }
 
-QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptions& opt) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::clock_t c0 = std::clock();
-  if (opt.max_scale_steps < 0 || !(opt.scale_growth > 1.0) || !(opt.multiple_rounding_threshold >= 0.0) || !(opt.integer_tolerance > 0.0))
-    throw core::Error(core::ErrorCode::bad_config, "quantize: invalid options (negative steps or tolerances)");
-  QuantizeResult out;
-  QuantizeReport& rep = out.report;
-  rep.initial_scale = uv_scale_for_target(map, opt, &rep.target_quads);
+// The input checks and the pre-rounding untangler of quantize_seamless_map (rounding_attempt.h).
+Problem detail::prepare_quantize(const SeamlessMap& map, const QuantizeOptions& opt, std::clock_t c0, QuantizeReport& rep,
+                                 int* max_steps_out) {
   Problem prob = make_problem(map);
   if (opt.max_seconds > 0.0)
     prob.deadline = c0 + static_cast<std::clock_t>(std::min(opt.max_seconds * CLOCKS_PER_SEC, 1e15));
@@ -1206,180 +1219,8 @@ QuantizeResult quantize_seamless_map(const SeamlessMap& map, const QuantizeOptio
     core::log_info("quantize: the untangled input still has " + std::to_string(rep.flips_after_untangle) +
                    " folds; at most " + std::to_string(max_steps) + " scale steps");
   }
-  bool timed_out = false;
-  for (int step = 0; step <= max_steps; ++step) {
-    prob.scale_deadline = std::numeric_limits<std::clock_t>::max();
-    if (out_of_time(prob)) {
-      timed_out = true;
-      break;
-    }
-    // max_seconds_per_scale (issue 5: bunny / armadillo 4k ran 16 attempts at one scale): counted from the
-    // scale's start, armed after its plain attempt (which always completes); retries stop at it.
-    const std::clock_t scale_start = std::clock();
-    auto arm_scale_deadline = [&]() {
-      if (opt.max_seconds_per_scale > 0.0)
-        prob.scale_deadline =
-            scale_start + static_cast<std::clock_t>(std::min(opt.max_seconds_per_scale * CLOCKS_PER_SEC, 1e15));
-    };
-    const double scale = rep.initial_scale * std::pow(opt.scale_growth, step);
-    const auto ta = std::chrono::steady_clock::now();
-    // Plain attempts first; the local repair reruns a failed one (a repaired rounding can be harder
-    // for the untangler than the plain one: M2 1k step 1 untangles 7 -> 0 plain, 7 -> 1 -> 1 repaired).
-    // The whole same-scale chain (plain attempt, parity / separation retries, local repair), first
-    // without and then with the cone-feature pins (pin_cone_feature_offsets: M9 4k needs them, S5 / S22
-    // 4k fail with them at the first scale, so they are a retry, not the default rounding).
-    auto run_chain = [&](bool pin, bool offsets) {
-      QuantizeOptions plain = opt;
-      plain.local_repair = false;
-      plain.pin_cone_feature_offsets = pin;
-      plain.cone_offset_max_distance = offsets ? opt.cone_offset_max_distance : 0.0;
-      QuantizeOptions ar_opt = plain;
-      std::set<int> ar_second, ar_first;
-      AttemptResult ar = attempt(prob, scale, plain);
-      arm_scale_deadline();
-      // Parity conflict (M2 1k, S26 16k: a cone pair whose holonomy the earlier batches fixed to a half
-      // integer): retry the same scale with the integers of the conflict rounded before all others.
-      for (int retry = 0; retry < opt.parity_first_retries && !ar.valid && ar.outcome.rfind("integer conflict", 0) == 0 &&
-                          !ar.parity_first.empty() && !out_of_time(prob);
-           ++retry) {
-        const size_t before = ar_first.size();
-        ar_first.insert(ar.parity_first.begin(), ar.parity_first.end());
-        if (ar_first.size() == before) break;
-        core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome + "; retrying with " +
-                       std::to_string(ar_first.size()) + " integer(s) of the conflict rounded first");
-        ar = attempt(prob, scale, plain, {}, ar_first);
-        core::log_info("quantize: scale " + std::to_string(scale) + " parity-first retry: " + ar.outcome);
-      }
-      // Cone separation (IGM 2013, 3.2): two adjacent cones rounded onto one grid point; retry the same
-      // scale with one coordinate of one of them rounded to its other neighbouring integer.
-      // Also for faces at a cone locked by the integers (retry_locked_cone_faces).
-      auto separation_retries = [&](AttemptResult& cur, const QuantizeOptions& o, std::set<int> second_choice) {
-        for (int retry = 0; retry < opt.cone_separation_retries && !cur.valid && !cur.collapsed_cone_ints.empty();
-             ++retry) {
-          if (out_of_time(prob)) break;
-          const size_t before = second_choice.size();
-          second_choice.insert(cur.collapsed_cone_ints.begin(), cur.collapsed_cone_ints.end());
-          if (second_choice.size() == before) break;
-          core::log_info("quantize: scale " + std::to_string(scale) + ": " + std::to_string(cur.collapsed_cone_ints.size()) +
-                         " cone(s) rounded onto another cone or locked in a face; retrying with " +
-                         std::to_string(second_choice.size()) + " cone coordinate(s) on their other neighbouring integer" +
-                         (o.local_repair ? " (local repair on)" : ""));
-          AttemptResult again = attempt(prob, scale, o, second_choice, ar_first);
-          core::log_info("quantize: scale " + std::to_string(scale) + " separation retry: " + again.outcome);
-          const bool better = again.valid || cur.igm.corner_uv.empty() ||
-                              (!again.igm.corner_uv.empty() &&
-                               again.validity.num_non_positive_faces < cur.validity.num_non_positive_faces);
-          const std::vector<int> next = again.collapsed_cone_ints;
-          if (better) cur = std::move(again), ar_second = second_choice;
-          cur.collapsed_cone_ints = next;  // the next retry adds the pairs the last one collapsed
-        }
-      };
-      separation_retries(ar, plain, {});
-      if (!ar.valid && !opt.round_cut_nodes && ar.outcome.rfind("integer conflict", 0) == 0 && !out_of_time(prob)) {
-        // Parity conflict (a cone or feature forced to a half integer by earlier roundings): retry the
-        // same scale with the cut nodes on integer points before growing the scale (3.2, 4.3).
-        core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome +
-                       "; retrying with the cut nodes rounded first");
-        QuantizeOptions retry = plain;
-        retry.round_cut_nodes = true;
-        ar = attempt(prob, scale, retry);
-        ar.outcome += " (cut nodes rounded)";
-        ar_opt = retry;
-        ar_second.clear();
-        ar_first.clear();  // integer ids differ with the cut nodes
-      }
-      if (!ar.valid && opt.local_repair && ar.non_positive_before_stiffening > 0 && !out_of_time(prob)) {
-        // Local repair (issue 5): the same rounding, then joint +-1 / +-2 moves of the integer rows
-        // around the non-positive faces (local_repair.h), then the usual untangler / stiffening.
-        QuantizeOptions lro = ar_opt;
-        lro.local_repair = true;
-        AttemptResult again = attempt(prob, scale, lro, ar_second, ar_first);
-        core::log_info("quantize: scale " + std::to_string(scale) + " local repair retry: " + again.outcome + "; " +
-                       again.untangle_log);
-        const bool better =
-            again.valid || ar.igm.corner_uv.empty() ||
-            (!again.igm.corner_uv.empty() && again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces);
-        if (!again.valid && !again.collapsed_cone_ints.empty() &&
-            (opt.retry_locked_cone_faces || opt.retry_near_cone_max_faces > 0)) {
-          // the repaired rounding left cones on other cones or locked faces: separation retries with the repair
-          const std::set<int> start = ar_second;
-          separation_retries(again, lro, start);
-        }
-        if (again.valid || better ||
-            (!again.igm.corner_uv.empty() && !ar.igm.corner_uv.empty() &&
-             again.validity.num_non_positive_faces < ar.validity.num_non_positive_faces))
-          ar = std::move(again);
-      }
-      return ar;
-    };
-    AttemptResult ar = run_chain(false, false);
-    if (!ar.valid && opt.cone_offset_max_distance > 0.0 && !out_of_time(prob)) {
-      // Close cone pairs' offsets rounded first (cone_offsets.h; spot 1k: valid at the first scale
-      // instead of 2 steps). A retry, not the default: fandisk 4k fails at its first scale with it.
-      core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome +
-                     "; retrying with the offsets of close cone pairs rounded first");
-      AttemptResult offs = run_chain(false, true);
-      core::log_info("quantize: scale " + std::to_string(scale) + " cone offset retry: " + offs.outcome);
-      if (offs.valid) ar = std::move(offs);
-    }
-    if (!ar.valid && opt.pin_cone_feature_offsets && !out_of_time(prob)) {
-      core::log_info("quantize: scale " + std::to_string(scale) + ": " + ar.outcome +
-                     "; retrying with the cones pinned one unit off their faces' feature lines");
-      AttemptResult pinned = run_chain(true, false);
-      core::log_info("quantize: scale " + std::to_string(scale) + " pinned retry: " + pinned.outcome);
-      if (pinned.valid) ar = std::move(pinned);
-    }
-    if (!ar.valid && std::clock() > prob.scale_deadline && ar.outcome != kScaleTimeBudget)
-      ar.outcome += std::string("; ") + kScaleTimeBudget;
-    QuantizeAttempt qa;
-    qa.scale = scale;
-    qa.valid = ar.valid;
-    qa.outcome = ar.outcome;
-    qa.num_non_positive_faces = ar.igm.corner_uv.empty() ? -1 : ar.validity.num_non_positive_faces;
-    qa.expected_quads = ar.validity.expected_quads;
-    qa.num_non_positive_before_stiffening = ar.non_positive_before_stiffening;
-    qa.num_non_positive_after_untangle = ar.non_positive_after_untangle;
-    qa.num_stuck_faces = ar.stuck_faces;
-    qa.num_non_positive_before_local_repair = ar.non_positive_before_local_repair;
-    qa.num_local_repair_moves = ar.local_repair_moves;
-    rep.attempts.push_back(qa);
-    {
-      std::ostringstream os;
-      os << "quantize: scale " << scale << " (step " << step << "): " << ar.outcome << ", "
-         << ar.validity.expected_quads << " quads, " << ar.solves << " solves (" << ar.stiffening_iterations
-         << " stiffening, " << ar.non_positive_before_stiffening << " non-positive before, " << ar.parity_fixes
-         << " parity re-roundings)" << (ar.untangle_log.empty() ? "" : "; " + ar.untangle_log) << ", "
-         << std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count() << " s";
-      core::log_info(os.str());
-    }
-    if (ar.valid) {
-      out.igm = std::move(ar.igm);
-      out.validity = ar.validity;
-      rep.final_scale = scale;
-      rep.scale_steps = step;
-      rep.expected_quads = ar.validity.expected_quads;
-      rep.num_integer_variables = ar.num_integer;
-      rep.num_rounding_solves = ar.solves;
-      rep.num_stiffening_iterations = ar.stiffening_iterations;
-      rep.num_merged_cones = ar.num_merged_cones;
-      rep.num_cone_offset_pairs = ar.num_cone_offset_pairs;
-      rep.num_local_repair_moves = ar.local_repair_moves;
-      rep.flips_after = ar.validity.num_non_positive_faces - (opt.accept_collinear_faces ? ar.validity.num_collinear_faces : 0);
-      rep.num_collinear_faces = ar.validity.num_collinear_faces;
-      rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return out;
-    }
-  }
-  std::ostringstream os;
-  timed_out = timed_out || (!rep.attempts.empty() && rep.attempts.back().outcome == kTimeBudget);
-  if (timed_out)
-    os << "quantize: time budget of " << opt.max_seconds << " s CPU (quantize.max_seconds) exceeded after "
-       << rep.attempts.size() << " scale(s) without a valid integer-grid map (target " << rep.target_quads << " quads):";
-  else
-    os << "quantize: no valid integer-grid map after " << max_steps + 1 << " scales (target " << rep.target_quads
-       << " quads):";
-  for (const auto& a : rep.attempts) os << " [scale " << a.scale << ": " << a.outcome << "]";
-  throw core::Error(core::ErrorCode::stage_failed, os.str());
+  *max_steps_out = max_steps;
+  return prob;
 }
 
 }  // namespace rsp::quantize

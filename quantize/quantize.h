@@ -85,6 +85,10 @@ struct QuantizeOptions {
                                           // get their offsets rounded before any cone coordinate and may not
                                           // coincide (cone_offsets.h; spot 1k: two cones rounded apart by a
                                           // unit each swapped windings, 2 scale steps); 0: off
+  bool cone_offset_retry_near_folds = false;  // the cone offset retry runs only when a face the plain chain left
+                                              // non-positive lies within 2 rings of a cone of a close pair (or the
+                                              // chain left wrong angle sums or no map): a failure elsewhere is not
+                                              // what rounding the offsets first changes
   int cone_separation_retries = 2;  // same-scale retries when adjacent cones round onto one grid point
                                     // (the second-nearest integer for one coordinate of one of them)
   bool accept_collinear_faces = true;  // zero-area uv faces with three distinct collinear corners and no
@@ -118,6 +122,11 @@ struct QuantizeOptions {
                                         // the attempt's outcome says so; stanford-bunny / armadillo 4k:
                                         // ~200 s CPU per scale without it). Not 60: S31 4k needs 50-65 s CPU
                                         // at its first scale (load-dependent) and grew twice at 60; 0: none
+  int retry_max_fold_clusters = -1;  // the same-scale retries (local repair, cone separation, the cone offset
+                                     // and pinned chains) run only when the plain attempt of a scale leaves
+                                     // at most this many clusters of non-positive faces (faces sharing a
+                                     // vertex are one cluster); more: the next scale at once (organic meshes
+                                     // at 4k: dozens of clusters that no retry repaired); -1: always retry
   double integer_tolerance = 1e-6;  // max distance to an integer accepted before snapping
   bool untangle = true;             // untangle the input map (seamless + aligned kept exact) before
                                     // rounding and the rounded map (integers fixed) after it (6.4, 7)
@@ -133,6 +142,9 @@ struct QuantizeAttempt {
   int num_stuck_faces = 0;                      // non-positive faces whose vertices are all fixed
   int num_non_positive_before_local_repair = -1;  // right after rounding, when the local repair ran
   int num_local_repair_moves = 0;               // integer row moves kept by the local repair
+  int num_first_non_positive = -1;    // non-positive faces left by the scale's first (plain) attempt (-1: no map)
+  int num_first_clusters = -1;        // ... in this many vertex-connected clusters (retry_max_fold_clusters)
+  double cpu_seconds = 0.0;           // process CPU of the scale
   long long expected_quads = 0;
 };
 
