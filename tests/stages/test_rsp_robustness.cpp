@@ -319,40 +319,64 @@ TEST(RspRobustness, MamboInitializationIndependenceRandomUV) {
   EXPECT_LT(d, 1e-6);
 }
 
-// DISABLED: does not hold (re-measured session 8, default options, 10 s CPU): random theta in [-pi, pi)
-// on the free faces puts jumps of up to 2 pi into the linear theta_f0 - theta_f1 terms of G (max|G|
-// 7.5, ||r|| 283 at the start). The authors' rule then takes t = beta / ||r||
-// ~ 0.004 steps (each accepted at the first trial, t growing), which the stall test (t < 0.01 three times)
-// reads as a stall: merit fallback from iteration 3; its full steps blow max|G| up to 31, the inertia
-// fallback (iteration 10) needs proximal terms up to 9e11, whose QP multipliers grow to |lambda| 5e8
-// (||grad L|| 1.7e11), and at iteration 18 no proximal makes the step a descent direction: the solve
-// ends there (17 its, Phi 740 vs 0.5308). No restart: the three authors'-rule Newton steps all passed
-// the inertia test, so the inertia-corrected restart would take the same steps (correct). Not fixed by:
-// the authors' rule alone (merit_fallback off: no progress after 31 its, ||r|| 283 -> 161), a
-// Gauss-Newton projection onto G = 0 first (40 its to max|G| 0.27, then the solve stalls at Phi 838),
-// full_dual_step off (the blow-up steps have t = 1). Random u, v with theta = 0 converge (test above).
-// Kept as the open item of issue 3; run with --gtest_also_run_disabled_tests.
-TEST(RspRobustness, DISABLED_MamboInitializationIndependence) {
-  // Paper 6.2 / Fig. 21 on a model with sharp features: u, v uniform in [-1, 1] and theta uniform in
-  // [-pi, pi) on the free faces (fixed faces keep their target) against the zero start.
+// Distance modulo the frame symmetry theta -> theta + k pi/2, v -> (-1)^k v (k from the mean theta
+// difference), like solution_distance in test_rsp.cpp.
+double symmetric_distance(const RspSolution& a, const RspSolution& b) {
+  double mean = 0;
+  for (size_t f = 0; f < a.theta.size(); ++f) mean += (a.theta[f] - b.theta[f]) / a.theta.size();
+  const long k = std::lround(mean / (M_PI / 2));
+  const double vs = k % 2 ? -1.0 : 1.0;
+  double d = 0;
+  for (size_t v = 0; v < a.u.size(); ++v) d = std::max({d, std::abs(a.u[v] - b.u[v]), std::abs(a.v[v] - vs * b.v[v])});
+  for (size_t f = 0; f < a.theta.size(); ++f) d = std::max(d, std::abs(a.theta[f] - k * M_PI / 2 - b.theta[f]));
+  return d;
+}
+
+// u, v uniform in [-1, 1], then theta uniform in [-a, a] on the free faces (fixed faces keep their
+// target 0), drawn in this order from std::mt19937(seed).
+std::vector<double> random_start(const PipelineRun& r, double a, unsigned seed) {
+  const int nv = r.topo.num_vertices(), nf = r.topo.num_faces();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<double> x0 = random_uv_start(nv, nf, rng, unit);
+  for (int f = 0; f < nf; ++f) x0[2 * nv + f] = r.field.face_fixed[f] ? 0.0 : a * unit(rng);
+  return x0;
+}
+
+// Paper 6.2 / Fig. 21 on a model with sharp features, u, v uniform in [-1, 1] and theta uniform in
+// [-1, 1] (radians) on the free faces, default options: the zero start's solution for seeds 1-3
+// (measured session 10: 30 / 29 / 29 its, authors' step rule only, max difference 1e-12 .. 4e-12;
+// zero start 10 its). Wider theta ranges FAIL with the default options (measured, seeds 1-3):
+// a = pi/2: 99-103 its over 2 attempts, max|G| 2e-3 .. 9e-3, Phi 1.2 .. 5.3 vs 0.5308; a = pi:
+// 50-78 its, Phi 436 .. 865. The random theta puts jumps of up to 2a into the linear
+// theta_f0 - theta_f1 terms of G (a = pi: max|G| 7.5, ||r|| 283 at the start), the authors' rule takes
+// t = beta / ||r|| ~ 0.004 steps, the stall test hands over to the merit fallback, whose full steps blow
+// max|G| up and whose inertia-tested steps end at a saddle-like point (paper 6.2: "using large random
+// initial values it can get stuck near a saddle point"). A theta-only least-squares fit of G at
+// u = v = 0 before the solve makes a = pi converge here (24 its) but replaces the caller's theta, so it
+// was not kept (session 10 note). On spot no random start tried reaches the zero start's solution: a
+// lower minimum exists there (Phi 0.029622 vs 0.034000), see the session 10 note.
+TEST(RspRobustness, MamboInitializationIndependence) {
   if (!std::filesystem::exists(mambo_path("M2.obj"))) GTEST_SKIP() << "missing " << mambo_path("M2.obj");
   const PipelineRun& a = mambo_reference();
   ASSERT_TRUE(a.sol.converged);
-  const int nv = a.topo.num_vertices(), nf = a.topo.num_faces();
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::vector<double> x0 = random_uv_start(nv, nf, rng, unit);
-  for (int f = 0; f < nf; ++f) x0[2 * nv + f] = a.field.face_fixed[f] ? 0.0 : M_PI * unit(rng);
-  RspOptions o;
-  o.throw_on_failure = false;
-  const RspSolution s = stages::solve_rsp(a.topo, a.geom, a.field, a.fm.edge_constrained, o, {}, x0);
-  const double d = max_difference_mod_2pi(s, a.sol);
-  std::printf("  M2 random start: converged %d, %d its (%d merit steps), Phi %.10g vs zero start %.10g (%d its), "
-              "max diff %.2e\n", s.converged, s.iterations, s.merit_steps, s.objective, a.sol.objective,
-              a.sol.iterations, d);
-  EXPECT_TRUE(s.converged) << s.failure;
-  EXPECT_LT(s.max_residual, 1e-9);
-  EXPECT_LT(d, 1e-6);
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const std::vector<double> x0 = random_start(a, 1.0, seed);
+    RspOptions o;
+    o.throw_on_failure = false;
+    const RspSolution s = stages::solve_rsp(a.topo, a.geom, a.field, a.fm.edge_constrained, o, {}, x0);
+    const double d = max_difference_mod_2pi(s, a.sol);
+    std::printf("  M2 random u, v, theta in [-1, 1], seed %u: converged %d, %d its (%d merit steps, %d attempts), "
+                "Phi %.10g vs zero start %.10g (%d its), max diff %.2e\n", seed, s.converged, s.iterations,
+                s.merit_steps, s.attempts, s.objective, a.sol.objective, a.sol.iterations, d);
+    ASSERT_TRUE(s.converged) << s.failure;
+    EXPECT_EQ(s.attempts, 1);
+    EXPECT_LT(s.max_residual, 1e-9);
+    EXPECT_LE(s.iterations, 40);  // measured 29-30
+    EXPECT_NEAR(s.objective, a.sol.objective, 1e-9 * std::max(1.0, a.sol.objective));
+    EXPECT_LT(d, 1e-6);
+    EXPECT_LT(symmetric_distance(s, a.sol), 1e-6);
+  }
 }
 
 }  // namespace
