@@ -18,16 +18,7 @@ namespace {
 // Two feature lines 0.3 units apart in a 10 x 10 grid at uv scale 1 (test_local_repair.cpp): the plain
 // rounding of the first scale collapses the strip between them, its local repair retry is valid, and the
 // plain rounding is valid two scale steps later.
-SeamlessMap thin_strip() {
-  SeamlessMap m = testing::make_grid_seamless_map(10, 10, 10.0, 10.0, 0.3, 0, 0.0, 2);
-  const core::HalfedgeMesh topo(m.mesh.triangles, m.mesh.num_vertices());
-  for (int e = 0; e < topo.num_edges(); ++e) {
-    const int a = topo.from(topo.edge_h0(e)), b = topo.to(topo.edge_h0(e));
-    if (std::abs(m.mesh.vertices(a, 1) - 3.0) < 1e-12 && std::abs(m.mesh.vertices(b, 1) - 3.0) < 1e-12)
-      m.edge_feature[e] = 1;
-  }
-  return m;
-}
+SeamlessMap thin_strip() { return testing::make_thin_strip_seamless_map(); }
 
 QuantizeOptions strip_options() {
   QuantizeOptions o;

@@ -17,6 +17,7 @@
 #include "stages/rsp/rsp_integrability.h"
 #include "stages/rsp/rsp_objective.h"
 #include "stages/rsp/rsp_solver.h"
+#include "tests/stages/rsp_solution_distance.h"
 #include "tests/support/rsp_test_meshes.h"
 
 namespace rsp {
@@ -436,17 +437,6 @@ TEST(RspSolver, ConformalLimit) {
   EXPECT_LT(prev_v, 1e-3);
 }
 
-// Distance between two solutions modulo the frame symmetry theta -> theta + k pi/2, v -> (-1)^k v.
-double solution_distance(const RspSolution& a, const RspSolution& b) {
-  double mean = 0;
-  for (size_t f = 0; f < a.theta.size(); ++f) mean += (a.theta[f] - b.theta[f]) / a.theta.size();
-  const long k = std::lround(mean / (M_PI / 2));
-  const double vs = k % 2 ? -1.0 : 1.0;
-  double d = 0;
-  for (size_t v = 0; v < a.u.size(); ++v) d = std::max({d, std::abs(a.u[v] - b.u[v]), std::abs(a.v[v] - vs * b.v[v])});
-  for (size_t f = 0; f < a.theta.size(); ++f) d = std::max(d, std::abs(a.theta[f] - k * M_PI / 2 - b.theta[f]));
-  return d;
-}
 
 TEST(RspSolver, InitializationIndependence) {
   // Paper 6.2 / Fig. 21: (2) theta = 0 with u, v uniform in [-1, 1]; (3) u = v = 0 with theta uniform
@@ -468,7 +458,7 @@ TEST(RspSolver, InitializationIndependence) {
     for (int k = 0; k < 2 * nv; ++k) x0[k] = init.uv * unit(rng);
     for (int f = 0; f < nf; ++f) x0[2 * nv + f] = init.th * unit(rng);
     const RspSolution sol = stages::solve_rsp(s.topo, s.geom, s.field, s.constrained, o, {}, x0);
-    const double d = solution_distance(sol, ref);
+    const double d = testing::solution_distance(sol, ref);
     std::printf("  u,v in +-%.2f, theta in +-%.2f, seed %u: %d its (zero start %d), max diff %.2e\n", init.uv, init.th,
                 init.seed, sol.iterations, ref.iterations, d);
     EXPECT_LT(d, 1e-6);

@@ -23,6 +23,7 @@
 #include "stages/frame_field/frame_field_stage.h"
 #include "stages/load/load_stage.h"
 #include "stages/rsp/rsp_solver.h"
+#include "tests/stages/rsp_solution_distance.h"
 
 namespace rsp {
 namespace {
@@ -319,18 +320,6 @@ TEST(RspRobustness, MamboInitializationIndependenceRandomUV) {
   EXPECT_LT(d, 1e-6);
 }
 
-// Distance modulo the frame symmetry theta -> theta + k pi/2, v -> (-1)^k v (k from the mean theta
-// difference), like solution_distance in test_rsp.cpp.
-double symmetric_distance(const RspSolution& a, const RspSolution& b) {
-  double mean = 0;
-  for (size_t f = 0; f < a.theta.size(); ++f) mean += (a.theta[f] - b.theta[f]) / a.theta.size();
-  const long k = std::lround(mean / (M_PI / 2));
-  const double vs = k % 2 ? -1.0 : 1.0;
-  double d = 0;
-  for (size_t v = 0; v < a.u.size(); ++v) d = std::max({d, std::abs(a.u[v] - b.u[v]), std::abs(a.v[v] - vs * b.v[v])});
-  for (size_t f = 0; f < a.theta.size(); ++f) d = std::max(d, std::abs(a.theta[f] - k * M_PI / 2 - b.theta[f]));
-  return d;
-}
 
 // u, v uniform in [-1, 1], then theta uniform in [-a, a] on the free faces (fixed faces keep their
 // target 0), drawn in this order from std::mt19937(seed).
@@ -375,7 +364,7 @@ TEST(RspRobustness, MamboInitializationIndependence) {
     EXPECT_LE(s.iterations, 40);  // measured 29-30
     EXPECT_NEAR(s.objective, a.sol.objective, 1e-9 * std::max(1.0, a.sol.objective));
     EXPECT_LT(d, 1e-6);
-    EXPECT_LT(symmetric_distance(s, a.sol), 1e-6);
+    EXPECT_LT(testing::solution_distance(s, a.sol), 1e-6);
   }
 }
 

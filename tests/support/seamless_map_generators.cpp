@@ -161,4 +161,15 @@ quantize::SeamlessMap make_box_seamless_map(int n, const Eigen::Vector3d& half, 
   return map;
 }
 
+quantize::SeamlessMap make_thin_strip_seamless_map() {
+  quantize::SeamlessMap m = make_grid_seamless_map(10, 10, 10.0, 10.0, 0.3, 0, 0.0, 2);
+  const core::HalfedgeMesh topo(m.mesh.triangles, m.mesh.num_vertices());
+  for (int e = 0; e < topo.num_edges(); ++e) {
+    const int a = topo.from(topo.edge_h0(e)), b = topo.to(topo.edge_h0(e));
+    if (std::abs(m.mesh.vertices(a, 1) - 3.0) < 1e-12 && std::abs(m.mesh.vertices(b, 1) - 3.0) < 1e-12)
+      m.edge_feature[e] = 1;
+  }
+  return m;
+}
+
 }  // namespace rsp::testing

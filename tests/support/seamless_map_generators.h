@@ -25,6 +25,11 @@ quantize::SeamlessMap make_flat_torus_seamless_map(int n, int m, double a, doubl
 quantize::SeamlessMap make_box_seamless_map(int n, const Eigen::Vector3d& half, double uv_scale,
                                             bool sharp_features = false);
 
+// 10 x 10 grid of [0, 10]^2 with uv = 0.3 (x, y) and feature lines y = 2 (row 2) and y = 3: two
+// feature lines 0.3 uv units apart, whose strip the plain rounding at uv scale 1 collapses (quantize
+// retry and time-cap tests).
+quantize::SeamlessMap make_thin_strip_seamless_map();
+
 // Rotation per edge from the corner uvs (best quarter turn between the two edge vectors).
 std::vector<int> infer_edge_rotations(const core::Mesh& mesh, const std::vector<Eigen::Vector2d>& corner_uv);
 
